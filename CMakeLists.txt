@@ -1,0 +1,48 @@
+cmake_minimum_required(VERSION 3.25)
+project(sensorflow VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Dataflow graphs of plugin blocks for correcting microsensor signals")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SENSORFLOW_BUILD_TESTS "Build the test suite" ON)
+option(SENSORFLOW_BUILD_BENCH "Build the benchmarks" ON)
+set(SENSORFLOW_EXCLUDE_FOLDERS "" CACHE STRING
+  "Plugin, test or benchmark folders to leave out of the build (a list of folder names)")
+option(SENSORFLOW_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+include(GNUInstallDirs)
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(SensorflowWarnings)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Boost 1.74 REQUIRED COMPONENTS filesystem)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+
+if(SENSORFLOW_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# The build tree mirrors the install layout (bin/ and the plugin folder) so that the command finds
+# its plugins by one relative path whether it runs from the build tree or from an installation.
+set(SENSORFLOW_INSTALL_PLUGIN_DIR ${CMAKE_INSTALL_LIBDIR}/sensorflow/plugins)
+set(SENSORFLOW_BUILD_PLUGIN_DIR ${CMAKE_BINARY_DIR}/${SENSORFLOW_INSTALL_PLUGIN_DIR})
+
+add_subdirectory(framework)
+add_subdirectory(plugins)
+
+if(SENSORFLOW_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SENSORFLOW_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,12 @@
+# The SDK: header-only, what plugins (in this tree and out of it) compile against.
+add_library(sensorflow_sdk INTERFACE)
+add_library(sensorflow::sdk ALIAS sensorflow_sdk)
+set_target_properties(sensorflow_sdk PROPERTIES EXPORT_NAME sdk)
+target_include_directories(sensorflow_sdk INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(sensorflow_sdk INTERFACE Eigen3::Eigen Boost::headers)
+target_compile_features(sensorflow_sdk INTERFACE cxx_std_20)
+
+add_subdirectory(runtime)
+add_subdirectory(cli)

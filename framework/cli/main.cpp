@@ -1,0 +1,184 @@
+// The `sensorflow` command. Exit codes: 0 success; 1 the run failed (bad data, numerical
+// failure, I/O); 2 command-line usage error; 3 the graph is invalid (nothing ran);
+// 130 interrupted.
+#include "runtime/executor.hpp"
+#include "runtime/nearest_name.hpp"
+#include "runtime/plan_text.hpp"
+#include "runtime/session.hpp"
+
+#include <sensorflow/version.hpp>
+
+#include <CLI/CLI.hpp>
+
+#include <csignal>
+#include <fstream>
+#include <iostream>
+
+namespace rt = sensorflow::runtime;
+namespace fs = std::filesystem;
+
+namespace {
+
+enum ExitCode { ok = 0, run_failed = 1, usage_error = 2, invalid_graph = 3, interrupted = 130 };
+
+std::atomic<bool> stop_requested{false};
+extern "C" void on_signal(int) {
+    stop_requested.store(true);
+}
+
+struct CommonOptions {
+    std::vector<std::string> plugin_paths;
+    std::vector<std::string> overrides;
+    std::optional<std::size_t> chunk_size;
+    std::string output_dir = ".";
+    std::string graph;
+};
+
+void add_graph_options(CLI::App& cmd, CommonOptions& o) {
+    cmd.add_option("graph", o.graph, "Graph file (TOML)")->required();
+    cmd.add_option("--set,-s", o.overrides, "Override a parameter: block.param=value (repeatable)");
+    cmd.add_option("--chunk-size", o.chunk_size, "Samples per processing chunk (default 4096)");
+    cmd.add_option("--out,-o", o.output_dir, "Folder that relative output paths are written to");
+}
+
+rt::GraphRequest request_from(const CommonOptions& o, bool dry_run) {
+    rt::GraphRequest r;
+    r.graph = o.graph;
+    r.options.overrides = o.overrides;
+    r.options.chunk_size = o.chunk_size;
+    r.options.output_dir = o.output_dir;
+    r.options.dry_run = dry_run;
+    return r;
+}
+
+std::vector<fs::path> to_paths(const std::vector<std::string>& v) {
+    return {v.begin(), v.end()};
+}
+
+void print_reports(const rt::RunResult& result) {
+    for (const rt::BlockReport& r : result.reports) {
+        for (const std::string& line : r.lines) std::cout << line << "\n";
+        for (const sensorflow::Figure& f : r.figures)
+            std::cout << r.block << "." << f.name << " = "
+                      << sensorflow::detail::format_real(f.value)
+                      << (f.unit.empty() ? "" : " " + f.unit) << "\n";
+    }
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"sensorflow " SENSORFLOW_SDK_VERSION
+                 " — dataflow graphs of plugin blocks for correcting microsensor signals"};
+    app.require_subcommand(1);
+    app.set_version_flag("--version", std::string(SENSORFLOW_SDK_VERSION));
+    app.footer(
+        "Exit codes: 0 success, 1 run failed, 2 usage error, 3 invalid graph, 130 interrupted.\n"
+        "Plugins are searched in this installation's plugin folder, SENSORFLOW_PLUGIN_PATH,\n"
+        "a graph's [graph] plugin_path and --plugin-path.");
+    std::vector<std::string> plugin_paths;
+    app.add_option("--plugin-path", plugin_paths, "Extra plugin folder or file (repeatable)");
+
+    CommonOptions run_opts, validate_opts, dot_opts;
+    bool dry_run = false, quiet = false;
+    auto* run = app.add_subcommand("run", "Run a graph");
+    add_graph_options(*run, run_opts);
+    run->add_flag("--dry-run", dry_run, "Check and print the resolved plan; run nothing");
+    run->add_flag("--quiet,-q", quiet, "Print no figures");
+
+    auto* validate = app.add_subcommand("validate", "Check a graph and print its resolved plan");
+    add_graph_options(*validate, validate_opts);
+
+    auto* blocks = app.add_subcommand("blocks", "List every block type with its one-line doc");
+
+    std::string describe_type;
+    auto* describe =
+        app.add_subcommand("describe", "Ports, parameters, units, limits of a block type");
+    describe->add_option("type", describe_type, "Block type")->required();
+
+    auto* plugins =
+        app.add_subcommand("plugins", "Loaded plugin files and files that failed, with reasons");
+
+    auto* dot = app.add_subcommand("dot", "Write a graph as Graphviz dot to stdout");
+    add_graph_options(*dot, dot_opts);
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        const int code = app.exit(e);
+        return code == 0 ? ok : usage_error;
+    }
+
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+
+    rt::PluginRegistry registry;
+    rt::load_plugins(registry, to_paths(plugin_paths));
+
+    try {
+        if (*blocks) {
+            rt::print_block_list(registry, std::cout);
+            if (!registry.failed().empty())
+                std::cerr << registry.failed().size()
+                          << " plugin file(s) failed to load; see `sensorflow plugins`\n";
+            return ok;
+        }
+        if (*describe) {
+            const rt::RegisteredBlock* b = registry.find(describe_type);
+            if (!b) {
+                std::cerr << "error: unknown block type '" << describe_type << "'";
+                const std::string hint = rt::suggestion(describe_type, registry.block_types());
+                if (!hint.empty()) std::cerr << " (" << hint << ")";
+                std::cerr << "\n";
+                return usage_error;
+            }
+            rt::print_block_spec(*b, std::cout);
+            return ok;
+        }
+        if (*plugins) {
+            for (const rt::LoadedPlugin& p : registry.loaded()) {
+                std::cout << "loaded  " << p.file.string() << "  (" << p.name << ", SDK "
+                          << p.sdk_version << ", " << p.block_types.size() << " blocks:";
+                for (const auto& t : p.block_types) std::cout << " " << t;
+                std::cout << ")\n";
+            }
+            for (const rt::FailedPlugin& f : registry.failed())
+                std::cout << "failed  " << f.file.string() << ": " << f.reason << "\n";
+            for (const rt::TypeConflict& c : registry.conflicts())
+                std::cout << "conflict  block type '" << c.type << "' in both " << c.first.string()
+                          << " and " << c.second.string() << "\n";
+            return registry.conflicts().empty() ? ok : invalid_graph;
+        }
+        if (*validate || (*run && dry_run)) {
+            const CommonOptions& o = *validate ? validate_opts : run_opts;
+            rt::Plan plan = rt::prepare_graph(request_from(o, true), registry);
+            rt::print_plan(plan, std::cout);
+            std::cout << "graph is valid\n";
+            return ok;
+        }
+        if (*dot) {
+            rt::Plan plan = rt::prepare_graph(request_from(dot_opts, true), registry);
+            rt::write_dot(plan, std::cout);
+            return ok;
+        }
+        if (*run) {
+            rt::Plan plan = rt::prepare_graph(request_from(run_opts, false), registry);
+            rt::ExecutionHooks hooks;
+            hooks.stop = &stop_requested;
+            const rt::RunResult result = rt::execute(plan, hooks);
+            if (!quiet) print_reports(result);
+            return ok;
+        }
+    } catch (const rt::GraphError& e) {
+        std::cerr << e.what();
+        std::cerr << e.diagnostics().size() << " error(s); nothing was run\n";
+        return invalid_graph;
+    } catch (const rt::Interrupted&) {
+        std::cerr << "interrupted; no partial output was kept\n";
+        return interrupted;
+    } catch (const std::exception& e) {
+        std::cerr << "error: " << e.what() << "\nthe run failed; no partial output was kept\n";
+        return run_failed;
+    }
+    return ok;
+}

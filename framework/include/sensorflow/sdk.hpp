@@ -1,0 +1,7 @@
+// Everything a block author needs: include this one header.
+#pragma once
+
+#include "sensorflow/block.hpp"
+#include "sensorflow/output_file.hpp"
+#include "sensorflow/plugin.hpp"
+#include "sensorflow/version.hpp"

@@ -1,0 +1,23 @@
+# The runtime: plugin loading, graph files, validation, planning, execution. Linked into the
+# `sensorflow` command, the tests and the benchmarks; plugins never see it.
+add_library(sensorflow_runtime STATIC
+  diagnostics.cpp
+  executor.cpp
+  graph_document.cpp
+  nearest_name.cpp
+  parameter_check.cpp
+  plan.cpp
+  plan_text.cpp
+  plugin_registry.cpp
+  session.cpp
+  toml_value.cpp)
+add_library(sensorflow::runtime ALIAS sensorflow_runtime)
+target_include_directories(sensorflow_runtime PUBLIC ${PROJECT_SOURCE_DIR}/framework)
+target_link_libraries(sensorflow_runtime PUBLIC sensorflow::sdk tomlplusplus::tomlplusplus
+  Boost::filesystem ${CMAKE_DL_LIBS})
+file(RELATIVE_PATH relative_plugin_dir
+  ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR} ${CMAKE_INSTALL_PREFIX}/${SENSORFLOW_INSTALL_PLUGIN_DIR})
+target_compile_definitions(sensorflow_runtime PRIVATE
+  SENSORFLOW_RELATIVE_PLUGIN_DIR="${relative_plugin_dir}"
+  SENSORFLOW_INSTALLED_PLUGIN_DIR="${CMAKE_INSTALL_PREFIX}/${SENSORFLOW_INSTALL_PLUGIN_DIR}")
+sensorflow_strict_warnings(sensorflow_runtime)

@@ -1,0 +1,388 @@
+#include "runtime/executor.hpp"
+
+#include "runtime/context_access.hpp"
+
+#include <algorithm>
+#include <cstring>
+#include <limits>
+
+namespace sensorflow::runtime {
+
+namespace {
+
+constexpr std::size_t none = std::numeric_limits<std::size_t>::max();
+
+// One output port's samples (and timestamps, for irregular streams). Positions are indices in
+// the stream; data[0] holds sample `base`.
+struct PortBuffer {
+    std::vector<double> data, time;
+    bool timed = false;
+    std::uint64_t base = 0;
+    std::size_t size = 0;
+    bool ended = false;
+    std::vector<std::size_t> readers; // edge indices
+
+    std::uint64_t end_position() const { return base + size; }
+};
+
+struct Node {
+    PlannedBlock* planned = nullptr;
+    ProcessContext ctx;
+    std::vector<std::size_t> outputs;          // buffer index per output port
+    std::vector<std::size_t> input_edges;      // edge index per input port, or none
+    std::vector<std::uint64_t> produced_total; // per output port
+    std::uint64_t consumed_total = 0;          // aligned inputs: per input, all equal
+    bool end_delivered = false;
+    bool done = false;
+};
+
+class Executor {
+public:
+    Executor(Plan& plan, const ExecutionHooks& hooks)
+        : plan_(plan)
+        , hooks_(hooks) {
+        chunk_ = plan.chunk_size;
+        read_pos_.assign(plan.edges.size(), 0);
+        nodes_.resize(plan.blocks.size());
+        for (std::size_t b = 0; b < plan.blocks.size(); ++b) {
+            PlannedBlock& pb = plan.blocks[b];
+            Node& n = nodes_[b];
+            n.planned = &pb;
+            ContextAccess::size(n.ctx, pb.input_ports.size(), pb.output_ports.size());
+            n.produced_total.assign(pb.output_ports.size(), 0);
+            for (std::size_t p = 0; p < pb.output_ports.size(); ++p) {
+                PortBuffer buf;
+                const std::size_t capacity =
+                    2 * chunk_ * std::max<std::size_t>(1, pb.rate.interpolation);
+                buf.data.assign(capacity, 0.0);
+                buf.timed = !pb.outputs[p].is_uniform();
+                if (buf.timed) buf.time.assign(capacity, 0.0);
+                buf.readers = pb.output_edges[p];
+                n.outputs.push_back(buffers_.size());
+                buffers_.push_back(std::move(buf));
+            }
+            for (const auto& e : pb.input_edges) n.input_edges.push_back(e ? *e : none);
+            if (pb.input_ports.empty()) {
+                sources_.push_back(b);
+                const auto& len = pb.outputs.empty() ? std::nullopt : pb.outputs.front().length;
+                if (len && total_known_)
+                    total_ += *len;
+                else
+                    total_known_ = false;
+            }
+        }
+    }
+
+    RunResult run() {
+        std::size_t remaining = nodes_.size();
+        std::size_t rounds = 0;
+        while (remaining > 0) {
+            if (hooks_.stop && hooks_.stop->load(std::memory_order_relaxed)) throw Interrupted();
+            bool progress = false;
+            for (std::size_t b = 0; b < nodes_.size(); ++b) {
+                if (nodes_[b].done) continue;
+                progress = step(b) || progress;
+                if (nodes_[b].done) --remaining;
+            }
+            if (!progress && remaining > 0) stalled();
+            if (hooks_.progress && (++rounds % 16 == 0 || remaining == 0))
+                hooks_.progress(result_.source_samples,
+                                total_known_ ? std::optional(total_) : std::nullopt);
+        }
+        return std::move(result_);
+    }
+
+private:
+    PortBuffer& input_buffer(std::size_t edge) {
+        const PlannedEdge& e = plan_.edges[edge];
+        return buffers_[nodes_[e.from_block].outputs[e.from_port]];
+    }
+    std::size_t available(std::size_t edge) {
+        return static_cast<std::size_t>(input_buffer(edge).end_position() - read_pos_[edge]);
+    }
+
+    // Drops samples every reader has passed, then returns the free space.
+    std::size_t make_room(PortBuffer& buf) {
+        std::uint64_t keep_from = buf.end_position();
+        for (std::size_t edge : buf.readers) keep_from = std::min(keep_from, read_pos_[edge]);
+        const std::size_t drop = static_cast<std::size_t>(keep_from - buf.base);
+        if (drop > 0) {
+            const std::size_t left = buf.size - drop;
+            if (left > 0) {
+                std::memmove(buf.data.data(), buf.data.data() + drop, left * sizeof(double));
+                if (buf.timed)
+                    std::memmove(buf.time.data(), buf.time.data() + drop, left * sizeof(double));
+            }
+            buf.base += drop;
+            buf.size = left;
+        }
+        return buf.data.size() - buf.size;
+    }
+
+    // Output samples a fixed-ratio block writes for `n` more inputs after `consumed` so far:
+    // decimation keeps input samples 0, D, 2D, ...; interpolation writes U per input.
+    static std::size_t fixed_output_count(const RateChange& r, std::uint64_t consumed,
+                                          std::size_t n) {
+        const std::uint64_t d = r.decimation, u = r.interpolation;
+        const std::uint64_t before = (consumed * u + d - 1) / d,
+                            after = ((consumed + n) * u + d - 1) / d;
+        return static_cast<std::size_t>(after - before);
+    }
+    static std::size_t max_inputs_for(const RateChange& r, std::uint64_t consumed,
+                                      std::size_t room) {
+        if (r.decimation == 1) return room / r.interpolation;
+        const std::uint64_t d = r.decimation;
+        const std::uint64_t limit = ((consumed + d - 1) / d + room) * d;
+        return static_cast<std::size_t>(limit - consumed);
+    }
+
+    bool step(std::size_t b) {
+        Node& n = nodes_[b];
+        const BlockSpec& spec = n.planned->spec();
+        try {
+            if (n.input_edges.empty()) return step_source(n);
+            if (spec.alignment == Alignment::independent) return step_independent(n);
+            return step_aligned(n);
+        } catch (const Interrupted&) {
+            throw;
+        } catch (const RunError&) {
+            throw;
+        } catch (const std::exception& e) {
+            throw RunError("block '" + n.planned->name + "' (" + spec.type + "): " + e.what());
+        }
+    }
+
+    // Room on every output, or `chunk_` for a block without outputs.
+    std::size_t output_room(Node& n) {
+        std::size_t room = n.outputs.empty() ? std::numeric_limits<std::size_t>::max() : chunk_ * 2;
+        for (std::size_t buf : n.outputs) room = std::min(room, make_room(buffers_[buf]));
+        return room;
+    }
+
+    void bind_outputs(Node& n, std::size_t count, bool variable) {
+        for (std::size_t p = 0; p < n.outputs.size(); ++p) {
+            PortBuffer& buf = buffers_[n.outputs[p]];
+            std::span<double> data(buf.data.data() + buf.size, count);
+            std::span<double> time = buf.timed
+                                         ? std::span<double>(buf.time.data() + buf.size, count)
+                                         : std::span<double>();
+            ContextAccess::set_output(n.ctx, p, data, time, buf.end_position(),
+                                      variable ? 0 : count);
+        }
+    }
+
+    void commit_outputs(Node& n, std::size_t capacity) {
+        for (std::size_t p = 0; p < n.outputs.size(); ++p) {
+            const std::size_t count = ContextAccess::produced(n.ctx, p);
+            if (count > capacity)
+                throw Error("produced " + std::to_string(count) + " samples into room for " +
+                            std::to_string(capacity) + " (plugin error)");
+            buffers_[n.outputs[p]].size += count;
+            n.produced_total[p] += count;
+        }
+    }
+
+    bool step_source(Node& n) {
+        const std::size_t room = std::min(output_room(n), chunk_);
+        if (room == 0) return false;
+        bind_outputs(n, room, true);
+        ContextAccess::clear_finished(n.ctx);
+        ContextAccess::set_end_of_input(n.ctx, false);
+        n.planned->block->process(n.ctx);
+        commit_outputs(n, room);
+        std::size_t produced = 0;
+        for (std::size_t p = 0; p < n.outputs.size(); ++p)
+            produced = std::max(produced, ContextAccess::produced(n.ctx, p));
+        result_.source_samples += produced;
+        if (ContextAccess::stream_finished(n.ctx)) {
+            finish(n);
+            return true;
+        }
+        return produced > 0;
+    }
+
+    bool step_aligned(Node& n) {
+        const BlockSpec& spec = n.planned->spec();
+        const bool variable = spec.production == Production::variable;
+        std::size_t avail = std::numeric_limits<std::size_t>::max();
+        for (std::size_t edge : n.input_edges)
+            if (edge != none) avail = std::min(avail, available(edge));
+        std::size_t count = std::min(avail, chunk_);
+        const std::size_t room = output_room(n);
+        std::size_t out_count = 0;
+        if (variable) {
+            if (room == 0 && !n.outputs.empty()) return false;
+            out_count = n.outputs.empty() ? 0 : std::min(room, 2 * chunk_);
+        } else {
+            count = std::min(count, max_inputs_for(n.planned->rate, n.consumed_total, room));
+            out_count = fixed_output_count(n.planned->rate, n.consumed_total, count);
+        }
+        bool end = false;
+        for (std::size_t edge : n.input_edges)
+            if (edge != none && input_buffer(edge).ended && available(edge) == count) end = true;
+
+        if (n.end_delivered) { // a variable block draining after its input ended
+            count = 0;
+            end = true;
+        } else if (count == 0 && !end) {
+            return false;
+        } else if (count == 0 && end && !variable) {
+            finish(n);
+            return true;
+        }
+
+        for (std::size_t p = 0; p < n.input_edges.size(); ++p) {
+            const std::size_t edge = n.input_edges[p];
+            if (edge == none) {
+                ContextAccess::set_input(n.ctx, p, {}, {}, 0, true);
+                continue;
+            }
+            PortBuffer& in = input_buffer(edge);
+            const std::size_t offset = static_cast<std::size_t>(read_pos_[edge] - in.base);
+            std::span<const double> data(in.data.data() + offset, count);
+            std::span<const double> time =
+                in.timed ? std::span<const double>(in.time.data() + offset, count)
+                         : std::span<const double>();
+            ContextAccess::set_input(n.ctx, p, data, time, read_pos_[edge], end);
+        }
+        bind_outputs(n, out_count, variable);
+        ContextAccess::set_end_of_input(n.ctx, end);
+        ContextAccess::clear_finished(n.ctx);
+        n.planned->block->process(n.ctx);
+        if (!variable) carry_timestamps(n, count, out_count);
+        commit_outputs(n, out_count);
+        for (std::size_t edge : n.input_edges)
+            if (edge != none) read_pos_[edge] += count;
+        n.consumed_total += count;
+
+        std::size_t produced = 0;
+        for (std::size_t p = 0; p < n.outputs.size(); ++p)
+            produced += ContextAccess::produced(n.ctx, p);
+        if (!end) return true;
+        if (!variable || ContextAccess::stream_finished(n.ctx) ||
+            (n.end_delivered && produced == 0)) {
+            finish(n);
+            return true;
+        }
+        n.end_delivered = true;
+        return true;
+    }
+
+    bool step_independent(Node& n) {
+        const std::size_t room = output_room(n);
+        if (room == 0 && !n.outputs.empty()) return false;
+        const std::size_t out_count = n.outputs.empty() ? 0 : std::min(room, 2 * chunk_);
+        bool all_ended = true, any_data = false;
+        std::vector<std::size_t>& given = given_scratch_;
+        given.assign(n.input_edges.size(), 0);
+        for (std::size_t p = 0; p < n.input_edges.size(); ++p) {
+            const std::size_t edge = n.input_edges[p];
+            if (edge == none) {
+                ContextAccess::set_input(n.ctx, p, {}, {}, 0, true);
+                continue;
+            }
+            PortBuffer& in = input_buffer(edge);
+            const std::size_t avail = available(edge);
+            const std::size_t count = std::min(avail, chunk_);
+            const bool ended = in.ended && avail == count;
+            all_ended = all_ended && ended;
+            any_data = any_data || count > 0;
+            given[p] = count;
+            const std::size_t offset = static_cast<std::size_t>(read_pos_[edge] - in.base);
+            std::span<const double> data(in.data.data() + offset, count);
+            std::span<const double> time =
+                in.timed ? std::span<const double>(in.time.data() + offset, count)
+                         : std::span<const double>();
+            ContextAccess::set_input(n.ctx, p, data, time, read_pos_[edge], ended);
+        }
+        if (!any_data && !all_ended) return false;
+        bind_outputs(n, out_count, true);
+        ContextAccess::set_end_of_input(n.ctx, all_ended);
+        ContextAccess::clear_finished(n.ctx);
+        n.planned->block->process(n.ctx);
+        commit_outputs(n, out_count);
+        std::size_t consumed = 0, produced = 0;
+        for (std::size_t p = 0; p < n.input_edges.size(); ++p) {
+            const std::size_t edge = n.input_edges[p];
+            if (edge == none) continue;
+            const std::size_t c = ContextAccess::consumed(n.ctx, p);
+            if (c > given[p]) throw Error("consumed more input than it was given (plugin error)");
+            read_pos_[edge] += c;
+            consumed += c;
+        }
+        for (std::size_t p = 0; p < n.outputs.size(); ++p)
+            produced += ContextAccess::produced(n.ctx, p);
+        if (ContextAccess::stream_finished(n.ctx)) {
+            finish(n);
+            return true;
+        }
+        if (all_ended && consumed == 0 && produced == 0) {
+            bool everything_used = true;
+            for (std::size_t p = 0; p < n.input_edges.size(); ++p)
+                everything_used = everything_used && (n.input_edges[p] == none || given[p] == 0);
+            if (everything_used) {
+                finish(n);
+                return true;
+            }
+        }
+        return consumed > 0 || produced > 0;
+    }
+
+    // Fixed-ratio blocks on irregular streams: their outputs take the first input's timestamps
+    // (every D-th one when decimating).
+    void carry_timestamps(Node& n, std::size_t count, std::size_t out_count) {
+        std::span<const double> source;
+        for (std::size_t p = 0; p < n.input_edges.size() && source.empty(); ++p)
+            if (n.input_edges[p] != none) source = n.ctx.in_time(p);
+        if (source.empty()) return;
+        const std::uint32_t d = n.planned->rate.decimation;
+        for (std::size_t p = 0; p < n.outputs.size(); ++p) {
+            std::span<double> out = n.ctx.out_time(p);
+            if (out.empty()) continue;
+            std::size_t j = 0;
+            for (std::size_t i = 0; i < count && j < out_count; ++i)
+                if ((n.consumed_total + i) % d == 0) out[j++] = source[i];
+        }
+    }
+
+    void finish(Node& n) {
+        FinishContext ctx;
+        n.planned->block->finish(ctx);
+        n.done = true;
+        for (std::size_t buf : n.outputs) buffers_[buf].ended = true;
+        auto& figures = ContextAccess::figures(ctx);
+        auto& lines = ContextAccess::lines(ctx);
+        if (!figures.empty() || !lines.empty())
+            result_.reports.push_back(
+                {n.planned->name, n.planned->spec().type, std::move(figures), std::move(lines)});
+    }
+
+    [[noreturn]] void stalled() {
+        std::string waiting;
+        for (const Node& n : nodes_)
+            if (!n.done) waiting += (waiting.empty() ? "'" : ", '") + n.planned->name + "'";
+        throw RunError("the graph stopped making progress; still waiting: " + waiting +
+                       " (a block neither consumed nor produced data: plugin error)");
+    }
+
+    Plan& plan_;
+    const ExecutionHooks& hooks_;
+    std::size_t chunk_ = default_chunk_size;
+    std::vector<Node> nodes_;
+    std::vector<PortBuffer> buffers_;
+    std::vector<std::uint64_t> read_pos_;
+    std::vector<std::size_t> sources_;
+    std::vector<std::size_t> given_scratch_;
+    std::uint64_t total_ = 0;
+    bool total_known_ = true;
+    RunResult result_;
+};
+
+} // namespace
+
+RunResult execute(Plan& plan, const ExecutionHooks& hooks) {
+    Executor executor(plan, hooks);
+    return executor.run();
+}
+
+} // namespace sensorflow::runtime

@@ -1,0 +1,50 @@
+// Runs a plan: one thread, blocks in topological order, chunks of at most chunk_size samples.
+// Every output port has one buffer that all its consumers read in place (zero-copy fan-out);
+// buffers hold at most two chunks, so memory is bounded by chunk size x edges whatever the
+// recording's length. The partition into chunks never changes the numbers a correct block
+// computes, so results are bit-identical for any chunk size.
+#pragma once
+
+#include "runtime/plan.hpp"
+
+#include <atomic>
+#include <functional>
+#include <optional>
+
+namespace sensorflow::runtime {
+
+struct BlockReport {
+    std::string block;
+    std::string type;
+    std::vector<Figure> figures;
+    std::vector<std::string> lines;
+};
+
+struct RunResult {
+    std::vector<BlockReport> reports; ///< in execution order, blocks that reported anything
+    std::uint64_t source_samples = 0; ///< samples produced by all sources together
+};
+
+struct ExecutionHooks {
+    /// Called every few chunks with samples produced by the sources so far and, when every
+    /// source knows its length, the total.
+    std::function<void(std::uint64_t done, std::optional<std::uint64_t> total)> progress;
+    /// Checked between chunks; when set, the run stops with an Interrupted error.
+    const std::atomic<bool>* stop = nullptr;
+};
+
+class Interrupted : public Error {
+public:
+    Interrupted()
+        : Error("interrupted") {}
+};
+
+/// Failure while running, already prefixed with the failing block's name and type.
+class RunError : public Error {
+public:
+    using Error::Error;
+};
+
+RunResult execute(Plan& plan, const ExecutionHooks& hooks = {});
+
+} // namespace sensorflow::runtime

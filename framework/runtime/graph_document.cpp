@@ -1,0 +1,314 @@
+#include "runtime/graph_document.hpp"
+
+#include "runtime/nearest_name.hpp"
+#include "runtime/toml_value.hpp"
+
+#include <toml++/toml.h>
+
+#include <cctype>
+#include <fstream>
+#include <sstream>
+
+namespace sensorflow::runtime {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::vector<std::string> top_level_keys = {"graph", "blocks"};
+const std::vector<std::string> graph_keys = {"name", "description", "connections", "chunk_size",
+                                             "plugin_path"};
+
+bool is_identifier(std::string_view s) {
+    if (s.empty() || !(std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_')) return false;
+    for (char c : s)
+        if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) return false;
+    return true;
+}
+
+SourceLocation shifted(const SourceLocation& where, std::size_t offset) {
+    SourceLocation at = where;
+    if (at.line != 0) at.column += static_cast<std::uint32_t>(offset) + 1; // +1: opening quote
+    return at;
+}
+
+std::string trim(std::string_view s, std::size_t& offset) {
+    std::size_t b = 0, e = s.size();
+    while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
+    while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1]))) --e;
+    offset += b;
+    return std::string(s.substr(b, e - b));
+}
+
+void read_graph_table(const toml::table& graph, GraphDocument& doc, const std::string& file,
+                      Diagnostics& out) {
+    for (auto&& [key, node] : graph) {
+        const std::string k(key.str());
+        const SourceLocation where = location_of(key.source(), file);
+        if (k == "name" || k == "description") {
+            if (!node.is_string()) {
+                out.error(location_of(node.source(), file), "graph." + k + " must be a string");
+                continue;
+            }
+            (k == "name" ? doc.name : doc.description) = node.as_string()->get();
+        } else if (k == "connections") {
+            const toml::array* list = node.as_array();
+            if (!list) {
+                out.error(location_of(node.source(), file),
+                          "graph.connections must be an array of strings",
+                          "write connections = [\"source.out -> sink.in\"]");
+                continue;
+            }
+            for (const toml::node& item : *list) {
+                const SourceLocation at = location_of(item.source(), file);
+                if (!item.is_string()) {
+                    out.error(at, "a connection must be a string like \"a.out -> b.in\"");
+                    continue;
+                }
+                for (Connection& c : parse_connection(item.as_string()->get(), at, out))
+                    doc.connections.push_back(std::move(c));
+            }
+        } else if (k == "chunk_size") {
+            doc.chunk_size = to_value(node, file);
+        } else if (k == "plugin_path") {
+            const Value paths = to_value(node, file);
+            const fs::path base = doc.file.parent_path();
+            auto add = [&](const Value& v) {
+                if (!v.is_string()) {
+                    out.error(v.where(), "graph.plugin_path entries must be strings");
+                    return;
+                }
+                fs::path p = v.as_string();
+                doc.plugin_path.push_back(p.is_absolute() ? p : base / p);
+            };
+            if (paths.is_array())
+                for (const Value& v : paths.as_array()) add(v);
+            else
+                add(paths);
+        } else {
+            out.error(where, "unknown key 'graph." + k + "'", suggestion(k, graph_keys));
+        }
+    }
+}
+
+void read_blocks_table(const toml::table& blocks, GraphDocument& doc, const std::string& file,
+                       Diagnostics& out) {
+    for (auto&& [key, node] : blocks) {
+        BlockEntry entry;
+        entry.name = std::string(key.str());
+        entry.where = location_of(key.source(), file);
+        if (!is_identifier(entry.name))
+            out.error(entry.where, "block name '" + entry.name + "' is not an identifier",
+                      "use letters, digits and '_', starting with a letter");
+        const toml::table* table = node.as_table();
+        if (!table) {
+            out.error(location_of(node.source(), file),
+                      "blocks." + entry.name + " must be a table with a 'type'",
+                      "write [blocks." + entry.name + "] followed by type = \"...\"");
+            continue;
+        }
+        bool has_type = false;
+        for (auto&& [pkey, pnode] : *table) {
+            const std::string name(pkey.str());
+            if (name == "type") {
+                has_type = true;
+                entry.type_where = location_of(pnode.source(), file);
+                if (pnode.is_string())
+                    entry.type = pnode.as_string()->get();
+                else
+                    out.error(entry.type_where, "the block type must be a string",
+                              "write type = \"gain\"");
+                continue;
+            }
+            entry.params.push_back(
+                {name, location_of(pkey.source(), file), to_value(pnode, file), false});
+        }
+        if (!has_type)
+            out.error(entry.where, "block '" + entry.name + "' has no type",
+                      "add type = \"...\" (see `sensorflow blocks`)");
+        doc.blocks.push_back(std::move(entry));
+    }
+}
+
+} // namespace
+
+BlockEntry* GraphDocument::find_block(std::string_view name) {
+    for (BlockEntry& b : blocks)
+        if (b.name == name) return &b;
+    return nullptr;
+}
+const BlockEntry* GraphDocument::find_block(std::string_view name) const {
+    return const_cast<GraphDocument*>(this)->find_block(name);
+}
+
+std::string fnv1a_hex(std::string_view bytes) {
+    std::uint64_t h = 14695981039346656037ull;
+    for (unsigned char c : bytes) {
+        h ^= c;
+        h *= 1099511628211ull;
+    }
+    char buf[17];
+    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+    return buf;
+}
+
+std::vector<Connection> parse_connection(const std::string& text, const SourceLocation& where,
+                                         Diagnostics& out) {
+    std::vector<PortRef> endpoints;
+    std::size_t start = 0;
+    bool ok = true;
+    while (true) {
+        const std::size_t arrow = text.find("->", start);
+        const std::size_t end = arrow == std::string::npos ? text.size() : arrow;
+        std::size_t offset = start;
+        const std::string item = trim(std::string_view(text).substr(start, end - start), offset);
+        PortRef ref;
+        ref.where = shifted(where, offset);
+        const std::size_t dot = item.find('.');
+        ref.block = item.substr(0, dot);
+        if (dot != std::string::npos) ref.port = item.substr(dot + 1);
+        if (!is_identifier(ref.block) || (dot != std::string::npos && !is_identifier(ref.port))) {
+            out.error(ref.where,
+                      item.empty() ? "empty endpoint in connection \"" + text + "\""
+                                   : "'" + item + "' is not a block or block.port name",
+                      "write connections as \"block.port -> block.port\"");
+            ok = false;
+        }
+        endpoints.push_back(std::move(ref));
+        if (arrow == std::string::npos) break;
+        start = arrow + 2;
+    }
+    if (ok && endpoints.size() < 2) {
+        out.error(where, "connection \"" + text + "\" has no '->'", "write \"a.out -> b.in\"");
+        ok = false;
+    }
+    std::vector<Connection> result;
+    if (!ok) return result;
+    for (std::size_t i = 0; i + 1 < endpoints.size(); ++i) {
+        PortRef from = endpoints[i], to = endpoints[i + 1];
+        // In a chain "a -> b.x -> c" the middle block's named port is an input on the left
+        // edge; on the right edge the block feeds out through its only output.
+        if (i > 0) from.port.clear();
+        result.push_back({std::move(from), std::move(to)});
+    }
+    return result;
+}
+
+GraphDocument parse_graph_document(const std::string& text, const fs::path& file,
+                                   Diagnostics& out) {
+    GraphDocument doc;
+    doc.file = file;
+    doc.content_hash = fnv1a_hex(text);
+    const std::string name = file.string();
+    toml::table root;
+    try {
+        root = toml::parse(text, name);
+    } catch (const toml::parse_error& e) {
+        out.error(location_of(e.source(), name), "malformed TOML: " + std::string(e.description()),
+                  "check the syntax near this place (quotes, brackets, '=')");
+        return doc;
+    }
+    for (auto&& [key, node] : root) {
+        const std::string k(key.str());
+        const SourceLocation where = location_of(key.source(), name);
+        if (k == "graph" && node.is_table()) {
+            doc.graph_where = where;
+            read_graph_table(*node.as_table(), doc, name, out);
+        } else if (k == "blocks" && node.is_table()) {
+            read_blocks_table(*node.as_table(), doc, name, out);
+        } else if (k == "graph" || k == "blocks") {
+            out.error(where, "'" + k + "' must be a table", "write [" + k + "]");
+        } else {
+            out.error(where, "unknown top-level key '" + k + "'",
+                      std::string(suggestion(k, top_level_keys)) +
+                          (nearest_name(k, top_level_keys).empty()
+                               ? "; blocks go in [blocks.NAME] tables, settings in [graph]"
+                               : ""));
+        }
+    }
+    if (doc.blocks.empty() && out.empty())
+        out.error({name, 1, 1}, "the graph has no blocks",
+                  "add blocks as [blocks.NAME] tables with a type = \"...\"");
+    return doc;
+}
+
+GraphDocument load_graph_document(const fs::path& file, Diagnostics& out) {
+    std::error_code ec;
+    if (!fs::exists(file, ec)) {
+        out.error({file.string(), 0, 0}, "graph file not found");
+        return {};
+    }
+    if (fs::is_directory(file, ec)) {
+        out.error({file.string(), 0, 0}, "this is a folder, not a graph file",
+                  "give the path of a .toml file");
+        return {};
+    }
+    std::ifstream in(file, std::ios::binary);
+    if (!in) {
+        out.error({file.string(), 0, 0}, "cannot read the graph file (permission denied?)");
+        return {};
+    }
+    std::ostringstream text;
+    text << in.rdbuf();
+    return parse_graph_document(text.str(), file, out);
+}
+
+void apply_overrides(GraphDocument& doc, const std::vector<std::string>& assignments,
+                     Diagnostics& out) {
+    for (const std::string& assignment : assignments) {
+        const SourceLocation where{"--set " + assignment, 0, 0};
+        const std::size_t eq = assignment.find('=');
+        const std::string path = eq == std::string::npos ? assignment : assignment.substr(0, eq);
+        const std::size_t dot = path.find('.');
+        if (eq == std::string::npos || dot == std::string::npos) {
+            out.error(where, "an override must look like block.param=value",
+                      "e.g. --set lp.cutoff_hz=5");
+            continue;
+        }
+        const std::string block = path.substr(0, dot), param = path.substr(dot + 1);
+        const std::string text = assignment.substr(eq + 1);
+        Value value;
+        try {
+            const toml::table t = toml::parse("v = " + text);
+            value = to_value(*t.get("v"), where.file);
+        } catch (const toml::parse_error&) {
+            value = Value(text); // a bare word: a string, so paths need no quotes
+        }
+        value.set_where(where);
+        if (block == "graph") {
+            if (param == "chunk_size")
+                doc.chunk_size = value;
+            else
+                out.error(where, "only graph.chunk_size can be set from the command line");
+            continue;
+        }
+        BlockEntry* entry = doc.find_block(block);
+        if (!entry) {
+            std::vector<std::string> names;
+            for (const BlockEntry& b : doc.blocks) names.push_back(b.name);
+            out.error(where, "no block named '" + block + "' in the graph",
+                      suggestion(block, names));
+            continue;
+        }
+        if (param == "type") {
+            if (value.is_string()) {
+                entry->type = value.as_string();
+                entry->type_where = where;
+            } else {
+                out.error(where, "the block type must be a string");
+            }
+            continue;
+        }
+        bool replaced = false;
+        for (ParamEntry& p : entry->params)
+            if (p.name == param) {
+                p.value = value;
+                p.key_where = where;
+                p.from_command_line = true;
+                replaced = true;
+            }
+        if (!replaced) entry->params.push_back({param, where, value, true});
+    }
+}
+
+} // namespace sensorflow::runtime

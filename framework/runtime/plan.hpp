@@ -1,0 +1,67 @@
+// A validated graph ready to run: block instances started in topological order, every stream's
+// metadata known, every parameter resolved. Building a plan is also how a graph is validated.
+#pragma once
+
+#include "runtime/diagnostics.hpp"
+#include "runtime/graph_document.hpp"
+#include "runtime/plugin_registry.hpp"
+
+#include <sensorflow/block.hpp>
+
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace sensorflow::runtime {
+
+struct PlanOptions {
+    std::vector<std::string> overrides;     ///< --set block.param=value
+    std::optional<std::size_t> chunk_size;  ///< --chunk-size, overrides the file's
+    std::filesystem::path output_dir = "."; ///< base of relative output paths
+    std::filesystem::path scratch_dir;      ///< for whole-record blocks; default: system temp
+    bool dry_run = false;                   ///< start blocks without letting them open files
+};
+
+inline constexpr std::size_t default_chunk_size = 4096;
+inline constexpr std::size_t max_chunk_size = std::size_t{1} << 22;
+
+struct PlannedEdge {
+    std::size_t from_block, from_port, to_block, to_port;
+    SourceLocation where;
+};
+
+struct PlannedBlock {
+    std::string name;
+    const RegisteredBlock* registered = nullptr;
+    SourceLocation where;
+    Parameters params;
+    std::vector<std::string> defaulted;              ///< parameters that took their spec's default
+    std::vector<PortSpec> input_ports, output_ports; ///< the spec's, or named by a parameter
+    std::unique_ptr<Block> block;
+    std::vector<std::optional<std::size_t>> input_edges; ///< per input port
+    std::vector<std::vector<std::size_t>> output_edges;  ///< per output port
+    std::vector<StreamInfo> inputs, outputs;
+    RateChange rate;
+
+    const BlockSpec& spec() const { return registered->spec; }
+};
+
+/// A block's ports: its spec's, or those a parameter names (outputs_named_by / inputs_named_by).
+/// Names that are not identifiers are made so ('-' and spaces become '_'); numbers become colN.
+std::vector<PortSpec> effective_ports(const BlockSpec& spec, const Parameters& params,
+                                      bool outputs);
+
+struct Plan {
+    GraphDocument document;
+    std::vector<PlannedBlock> blocks; ///< in execution (topological) order
+    std::vector<PlannedEdge> edges;
+    std::size_t chunk_size = default_chunk_size;
+    std::string provenance; ///< one line of JSON
+};
+
+/// Checks everything, reporting all errors at once through GraphError.
+Plan build_plan(GraphDocument document, const PluginRegistry& registry, const PlanOptions& options);
+
+} // namespace sensorflow::runtime

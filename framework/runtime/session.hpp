@@ -1,0 +1,24 @@
+// The steps every command shares: find plugins, read a graph file, apply overrides, plan.
+#pragma once
+
+#include "runtime/plan.hpp"
+#include "runtime/plugin_registry.hpp"
+
+#include <filesystem>
+#include <vector>
+
+namespace sensorflow::runtime {
+
+struct GraphRequest {
+    std::filesystem::path graph;
+    PlanOptions options;
+};
+
+/// Loads the default search path and then `extra` folders or files (--plugin-path).
+void load_plugins(PluginRegistry& registry, const std::vector<std::filesystem::path>& extra);
+
+/// Reads, checks and plans a graph; the graph file's own plugin_path is loaded into `registry`
+/// first. Throws GraphError with every problem found.
+Plan prepare_graph(const GraphRequest& request, PluginRegistry& registry);
+
+} // namespace sensorflow::runtime

@@ -1,0 +1,1 @@
+sensorflow_add_plugin(arithmetic SOURCES arithmetic_plugin.cpp)

@@ -1,0 +1,1 @@
+sensorflow_add_plugin(sinks SOURCES sinks_plugin.cpp)

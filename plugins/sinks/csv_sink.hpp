@@ -1,0 +1,67 @@
+// `csv_sink`: writes aligned streams as CSV columns, named after its input ports. The file
+// appears only when the run completes (written to a temporary, renamed at the end).
+#pragma once
+
+#include <sensorflow/sdk.hpp>
+
+namespace sensorflow::sinks {
+
+class CsvSink final : public Block {
+public:
+    static BlockSpec spec() {
+        return BlockSpec("csv_sink",
+                         "Writes its inputs as columns of a CSV file, header from the port names.")
+            .inputs_named_by("columns", "a column of the file")
+            .param(ParamSpec::output_file("path", "the CSV file to write").require())
+            .param(
+                ParamSpec::strings("columns", "column (and input port) names, in order").require())
+            .param(ParamSpec::boolean("time", "write a first column time_s").default_to(true));
+    }
+    void start(StartContext& ctx) override {
+        const Parameters& p = ctx.params();
+        file_.reset(p.string("path"));
+        OutputFile::check_writable(file_.target(), p.where("path"));
+        with_time_ = p.boolean("time");
+        rate_ = ctx.input(0).sample_rate_hz;
+        t0_ = ctx.input(0).start_time_s;
+        std::string header = with_time_ ? "time_s" : "";
+        for (const std::string& c : p.strings("columns")) header += (header.empty() ? "" : ",") + c;
+        header_ = header + "\n";
+        columns_ = ctx.input_count();
+    }
+    void process(ProcessContext& ctx) override {
+        if (!header_.empty()) {
+            file_.write(header_);
+            header_.clear();
+        }
+        const std::size_t n = ctx.in(0).size(), columns = columns_;
+        const auto time = ctx.in_time(0);
+        for (std::size_t i = 0; i < n; ++i) {
+            if (with_time_) {
+                file_.write_number(time.empty()
+                                       ? t0_ + static_cast<double>(ctx.in_position(0) + i) / rate_
+                                       : time[i]);
+                if (columns) file_.write(",");
+            }
+            for (std::size_t c = 0; c < columns; ++c) {
+                if (c) file_.write(",");
+                file_.write_number(ctx.in(c)[i]);
+            }
+            file_.write("\n");
+        }
+    }
+    void finish(FinishContext& ctx) override {
+        if (!header_.empty()) file_.write(header_);
+        file_.commit();
+        ctx.print("wrote " + file_.target().string());
+    }
+
+private:
+    OutputFile file_;
+    std::string header_;
+    bool with_time_ = true;
+    double rate_ = 1.0, t0_ = 0.0;
+    std::size_t columns_ = 0;
+};
+
+} // namespace sensorflow::sinks

@@ -1,0 +1,171 @@
+#include "csv_reader.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+namespace sensorflow::sources {
+
+namespace {
+constexpr std::size_t block_size = 1 << 20;
+
+std::string_view trim(std::string_view s) {
+    while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+    while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r'))
+        s.remove_suffix(1);
+    if (s.size() >= 2 && s.front() == '"' && s.back() == '"') s = s.substr(1, s.size() - 2);
+    return s;
+}
+
+bool is_missing(std::string_view s) {
+    return s.empty() || s == "nan" || s == "NaN" || s == "NAN" || s == "NA" || s == "null";
+}
+} // namespace
+
+CsvReader::CsvReader(std::filesystem::path path, CsvFormat format,
+                     const std::vector<std::string>& columns)
+    : path_(std::move(path))
+    , format_(std::move(format))
+    , buffer_(block_size) {
+    file_ = std::fopen(path_.c_str(), "rb");
+    if (!file_) throw DataError(path_.string() + ": cannot open: " + std::strerror(errno));
+    std::string_view line;
+    for (std::size_t i = 0; i < format_.skip_rows; ++i)
+        if (!next_line(line)) throw DataError(path_.string() + ": file ends within skip_rows");
+    if (format_.header) {
+        if (!next_line(line)) throw DataError(path_.string() + ": file is empty (no header line)");
+        std::size_t start = 0;
+        while (true) {
+            const std::size_t comma = line.find(format_.delimiter, start);
+            header_.emplace_back(
+                trim(line.substr(start, comma == std::string_view::npos ? comma : comma - start)));
+            if (comma == std::string_view::npos) break;
+            start = comma + 1;
+        }
+    }
+    for (const std::string& c : columns) {
+        std::size_t field = 0;
+        auto it = std::find(header_.begin(), header_.end(), c);
+        if (it != header_.end()) {
+            field = static_cast<std::size_t>(it - header_.begin());
+        } else {
+            unsigned long number = 0;
+            auto [p, ec] = std::from_chars(c.data(), c.data() + c.size(), number);
+            if (ec != std::errc() || p != c.data() + c.size() || number == 0) {
+                std::string known;
+                for (const auto& h : header_) known += (known.empty() ? "" : ", ") + h;
+                throw ConfigError("column '" + c + "' is not in " + path_.string() +
+                                  (header_.empty()
+                                       ? " (the file has no header: give column numbers from 1)"
+                                       : " (columns: " + known + ")"));
+            }
+            field = number - 1;
+        }
+        field_of_.push_back(field);
+        fields_needed_ = std::max(fields_needed_, field + 1);
+    }
+    wanted_.assign(fields_needed_, 0);
+    for (std::size_t c = 0; c < field_of_.size(); ++c) wanted_[field_of_[c]] = c + 1;
+    fields_.resize(fields_needed_);
+}
+
+CsvReader::~CsvReader() {
+    if (file_) std::fclose(file_);
+}
+
+bool CsvReader::next_line(std::string_view& line) {
+    while (true) {
+        const char* start = buffer_.data() + begin_;
+        const void* nl = std::memchr(start, '\n', end_ - begin_);
+        if (!nl && !eof_) {
+            // Move the partial line to the front and read more.
+            const std::size_t left = end_ - begin_;
+            if (left == buffer_.size()) buffer_.resize(buffer_.size() * 2); // a very long line
+            std::memmove(buffer_.data(), buffer_.data() + begin_, left);
+            begin_ = 0;
+            end_ = left;
+            const std::size_t got =
+                std::fread(buffer_.data() + end_, 1, buffer_.size() - end_, file_);
+            if (got == 0) {
+                if (std::ferror(file_)) throw DataError(path_.string() + ": read error");
+                eof_ = true;
+            }
+            end_ += got;
+            continue;
+        }
+        const std::size_t len =
+            nl ? static_cast<std::size_t>(static_cast<const char*>(nl) - start) : end_ - begin_;
+        if (!nl && len == 0) return false;
+        line = std::string_view(start, len);
+        begin_ += len + (nl ? 1 : 0);
+        ++line_;
+        if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+        if (line.empty() || (!format_.comment.empty() && line.starts_with(format_.comment)))
+            continue;
+        return true;
+    }
+}
+
+void CsvReader::fail(std::size_t field, std::string_view text, const std::string& why) const {
+    std::string column = "column " + std::to_string(field + 1);
+    if (field < header_.size()) column += " (" + header_[field] + ")";
+    throw DataError(path_.string() + ":" + std::to_string(line_) + ": " + column + ": " + why +
+                    (text.empty() ? "" : ": '" + std::string(text.substr(0, 40)) + "'"));
+}
+
+std::size_t CsvReader::read(std::size_t max_rows, const std::vector<double*>& values,
+                            std::vector<std::uint64_t>* lines) {
+    std::size_t rows = 0;
+    if (lines && lines->size() < max_rows) lines->resize(max_rows);
+    std::string_view line;
+    while (rows < max_rows && next_line(line)) {
+        // Split only as far as the last wanted field.
+        std::size_t field = 0, start = 0;
+        while (field < fields_needed_) {
+            const std::size_t comma = line.find(format_.delimiter, start);
+            fields_[field++] = line.substr(
+                start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
+            if (comma == std::string_view::npos) break;
+            start = comma + 1;
+        }
+        if (field < fields_needed_)
+            fail(field, {},
+                 "the row has only " + std::to_string(field) + " fields (truncated row?)");
+        bool skip = false;
+        for (std::size_t f = 0; f < fields_needed_; ++f) {
+            if (!wanted_[f]) continue;
+            std::string_view text = fields_[f];
+            const char* first = text.data();
+            const char* last = text.data() + text.size();
+            while (first < last && (*first == ' ' || *first == '\t')) ++first;
+            while (last > first && (last[-1] == ' ' || last[-1] == '\t')) --last;
+            double v = 0;
+            auto [p, ec] = std::from_chars(first, last, v);
+            const bool parsed = ec == std::errc() && p == last && first != last;
+            if (!parsed || std::isnan(v)) {
+                const std::string_view cell = trim(text);
+                if (ec == std::errc::result_out_of_range) fail(f, cell, "number out of range");
+                if (!parsed && !is_missing(cell)) fail(f, cell, "not a number");
+                if (format_.missing == MissingValues::error) fail(f, cell, "missing value");
+                if (format_.missing == MissingValues::skip_row) {
+                    skip = true;
+                    break;
+                }
+                v = std::numeric_limits<double>::quiet_NaN();
+            }
+            values[wanted_[f] - 1][rows] = v;
+        }
+        if (skip) {
+            ++skipped_;
+            continue;
+        }
+        if (lines) (*lines)[rows] = line_;
+        ++rows;
+    }
+    return rows;
+}
+
+} // namespace sensorflow::sources

@@ -1,0 +1,28 @@
+find_package(doctest REQUIRED)
+
+add_library(sensorflow_test_main STATIC test_main.cpp)
+target_link_libraries(sensorflow_test_main PUBLIC doctest::doctest)
+target_compile_definitions(sensorflow_test_main PUBLIC
+  SENSORFLOW_REFERENCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/reference"
+  SENSORFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SENSORFLOW_BINARY_DIR="${PROJECT_BINARY_DIR}")
+
+# sensorflow_add_test(<name> SOURCES <files...> [LIBRARIES <targets...>])
+function(sensorflow_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBRARIES" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE sensorflow_test_main ${ARG_LIBRARIES})
+  sensorflow_strict_warnings(${name})
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+endfunction()
+
+# Each subfolder holds the tests of one part of the project.
+file(GLOB test_groups LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} *)
+list(SORT test_groups)
+foreach(group IN LISTS test_groups)
+  if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${group} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${group}/CMakeLists.txt
+     AND NOT ${group} IN_LIST SENSORFLOW_EXCLUDE_FOLDERS)
+    add_subdirectory(${group})
+  endif()
+endforeach()
