@@ -36,6 +36,7 @@ endif()
 set(SENSORFLOW_INSTALL_PLUGIN_DIR ${CMAKE_INSTALL_LIBDIR}/sensorflow/plugins)
 set(SENSORFLOW_BUILD_PLUGIN_DIR ${CMAKE_BINARY_DIR}/${SENSORFLOW_INSTALL_PLUGIN_DIR})
 
+include(SensorflowInstall OPTIONAL)
 add_subdirectory(framework)
 add_subdirectory(plugins)
 
