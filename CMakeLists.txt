@@ -36,9 +36,10 @@ endif()
 set(SENSORFLOW_INSTALL_PLUGIN_DIR ${CMAKE_INSTALL_LIBDIR}/sensorflow/plugins)
 set(SENSORFLOW_BUILD_PLUGIN_DIR ${CMAKE_BINARY_DIR}/${SENSORFLOW_INSTALL_PLUGIN_DIR})
 
-include(SensorflowInstall OPTIONAL)
 add_subdirectory(framework)
 add_subdirectory(plugins)
+# Install rules and the package config that out-of-tree plugins use (find_package(sensorflow)).
+include(SensorflowInstall OPTIONAL)
 
 if(SENSORFLOW_BUILD_TESTS)
   enable_testing()
