@@ -140,6 +140,10 @@ private:
         Node& n = nodes_[b];
         const BlockSpec& spec = n.planned->spec();
         try {
+            if (nobody_listens(n)) { // e.g. its consumer ended with a shorter input
+                finish(n);
+                return true;
+            }
             if (n.input_edges.empty()) return step_source(n);
             if (spec.alignment == Alignment::independent) return step_independent(n);
             return step_aligned(n);
@@ -345,7 +349,20 @@ private:
         }
     }
 
+    bool nobody_listens(const Node& n) const {
+        if (n.outputs.empty()) return false;
+        for (std::size_t buf : n.outputs)
+            if (!buffers_[buf].readers.empty()) return false;
+        return true;
+    }
+
     void finish(Node& n) {
+        // A finished block stops holding its inputs' data.
+        for (std::size_t edge : n.input_edges) {
+            if (edge == none) continue;
+            auto& readers = input_buffer(edge).readers;
+            readers.erase(std::remove(readers.begin(), readers.end(), edge), readers.end());
+        }
         FinishContext ctx;
         n.planned->block->finish(ctx);
         n.done = true;

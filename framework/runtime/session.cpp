@@ -10,7 +10,8 @@ void load_plugins(PluginRegistry& registry, const std::vector<std::filesystem::p
 Plan prepare_graph(const GraphRequest& request, PluginRegistry& registry) {
     Diagnostics problems;
     GraphDocument document = load_graph_document(request.graph, problems);
-    if (!problems.empty()) throw GraphError(std::move(problems));
+    if (!problems.empty())
+        throw GraphError(std::move(problems)); // unreadable file: nothing else to check
     apply_overrides(document, request.options.overrides, problems);
     for (const auto& path : document.plugin_path) {
         const std::size_t failures = registry.failed().size();
@@ -20,8 +21,17 @@ Plan prepare_graph(const GraphRequest& request, PluginRegistry& registry) {
                                                      registry.failed()[i].file.string() +
                                                      "': " + registry.failed()[i].reason);
     }
-    if (!problems.empty()) throw GraphError(std::move(problems));
-    return build_plan(std::move(document), registry, request.options);
+    // Override and plugin problems are reported together with everything the planner finds.
+    try {
+        Plan plan = build_plan(std::move(document), registry, request.options);
+        if (!problems.empty()) throw GraphError(std::move(problems));
+        return plan;
+    } catch (const GraphError& e) {
+        if (problems.empty()) throw;
+        for (const Diagnostic& d : e.diagnostics().items())
+            problems.error(d.where, d.message, d.hint);
+        throw GraphError(std::move(problems));
+    }
 }
 
 } // namespace sensorflow::runtime

@@ -1,0 +1,81 @@
+#!/usr/bin/env bash
+# The `sensorflow` command end to end: exit codes, messages, and that failures leave no output.
+set -uo pipefail
+sf=$1
+src=$2
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+failures=0
+passes=0
+
+expect() { # expect CODE PATTERN -- command...
+    local code=$1 pattern=$2
+    shift 3
+    local out
+    out=$("$@" 2>&1)
+    local got=$?
+    if [[ $got -ne $code ]] || ! grep -qE -- "$pattern" <<<"$out"; then
+        echo "FAIL: $* -> exit $got (wanted $code), output:"
+        echo "$out" | head -20
+        echo "  (wanted pattern: $pattern)"
+        failures=$((failures + 1))
+    else
+        passes=$((passes + 1))
+    fi
+}
+
+demo=$src/graphs/demo/noisy_sine.toml
+expect 0 "summary.rms = " -- "$sf" run "$demo" --out "$work/ok"
+[[ -f $work/ok/noisy_sine.csv && -f $work/ok/noisy_sine_stats.json ]] || { echo "FAIL: outputs missing"; failures=$((failures + 1)); }
+expect 0 "graph is valid" -- "$sf" validate "$demo"
+expect 0 "seed = 1   \(default\)" -- "$sf" run "$demo" --dry-run --out "$work/dry"
+[[ ! -e $work/dry ]] || { echo "FAIL: dry run wrote files"; failures=$((failures + 1)); }
+expect 0 "digraph" -- "$sf" dot "$demo"
+expect 0 "white_noise +Gaussian white noise" -- "$sf" blocks
+expect 0 "cutoff|frequency_hz \(real, Hz\) = 1.0" -- "$sf" describe sine
+expect 2 "unknown block type 'sinus'" -- "$sf" describe sinus
+expect 2 "" -- "$sf" frobnicate
+expect 2 "" -- "$sf" run
+expect 0 "loaded .*libsensorflow_sources.so" -- "$sf" plugins
+expect 0 "Usage|usage" -- "$sf" --help
+expect 0 "Usage|usage" -- "$sf" run --help
+
+# Bad graph files: exit 3, located messages.
+expect 3 "graph file not found" -- "$sf" run "$work/nope.toml"
+expect 3 "is a folder, not a graph file" -- "$sf" run "$work"
+printf '[blocks.a\ntype="sine"\n' >"$work/malformed.toml"
+expect 3 "malformed.toml:1:[0-9]+: error: malformed TOML" -- "$sf" validate "$work/malformed.toml"
+printf '[blocks.a]\ntype="sine"\n' >"$work/nosink.toml"
+expect 3 "has no sink" -- "$sf" run "$work/nosink.toml"
+: >"$work/empty.toml"
+expect 3 "the graph has no blocks" -- "$sf" run "$work/empty.toml"
+expect 3 "chunk size must be between 1" -- "$sf" run "$demo" --chunk-size 0 --out "$work/c0"
+expect 3 "sample_rate_hz = -100.0 is out of range" -- "$sf" run "$demo" --set signal.sample_rate_hz=-100.0
+expect 3 "did you mean 'amplitude'" -- "$sf" run "$demo" --set signal.amplitud=1
+expect 3 "output '.*' is a directory" -- "$sf" run "$demo" --set "file.path=$work"
+
+# Bad data: exit 1, nothing half-written.
+printf 'time,x\n0,1\n1,2\n2,3\n3,' >"$work/truncated.csv"
+cat >"$work/csv.toml" <<TOML
+[graph]
+connections = ["src.x -> out.x"]
+[blocks.src]
+type = "csv_source"
+path = "truncated.csv"
+columns = ["x"]
+sample_rate_hz = 1.0
+missing = "error"
+[blocks.out]
+type = "csv_sink"
+path = "copy.csv"
+columns = ["x"]
+TOML
+expect 1 "truncated.csv:5: column 2 \(x\): missing value" -- "$sf" run "$work/csv.toml" --out "$work/data"
+[[ -z $(ls -A "$work/data" 2>/dev/null) ]] || { echo "FAIL: a failed run left files: $(ls "$work/data")"; failures=$((failures + 1)); }
+
+# A plugin path entry that is not a shared library is reported, and the rest still works.
+printf 'not a library' >"$work/libsensorflow_junk.so"
+expect 0 "failed .*libsensorflow_junk.so: not a loadable shared library" -- "$sf" --plugin-path "$work/libsensorflow_junk.so" plugins
+
+echo "cli: $passes passed, $failures failed"
+[[ $failures -eq 0 ]]

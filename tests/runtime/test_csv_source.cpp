@@ -1,0 +1,144 @@
+// The csv and binary sources on good and bad files.
+#include "graph_test_support.hpp"
+
+#include <doctest/doctest.h>
+
+#include <fstream>
+
+using namespace sensorflow::testing;
+
+namespace {
+const char* csv_graph = R"([graph]
+connections = ["src.b -> st.in"]
+[blocks.src]
+type = "csv_source"
+path = "data.csv"
+columns = ["b"]
+sample_rate_hz = 10.0
+[blocks.st]
+type = "stats"
+)";
+
+GraphOutcome run_on(const std::string& data, const std::vector<std::string>& sets = {},
+                    const char* graph = csv_graph) {
+    const auto dir = temp_folder();
+    write_file(dir / "data.csv", data);
+    return run_graph(graph, sets, 2, false, dir);
+}
+} // namespace
+
+TEST_CASE("columns by name and by number, comments, CRLF, spaces") {
+    const auto o = run_on("# a comment\r\na, b ,c\r\n1, 2.5 ,3\r\n\r\n4,-1e1,6\r\n7,  3 ,9");
+    REQUIRE_MESSAGE(o.error.empty(), o.error);
+    CHECK(figure(o.result, "st", "count") == 3);
+    CHECK(figure(o.result, "st", "mean") == doctest::Approx((2.5 - 10 + 3) / 3));
+    const auto n = run_on(
+        "1,2\n3,4\n", {"src.header=false", "src.columns=[2]"},
+        "[graph]\nconnections=[\"src.col2 -> st.in\"]\n[blocks.src]\ntype=\"csv_source\"\n"
+        "path=\"data.csv\"\ncolumns=[\"b\"]\nsample_rate_hz=1.0\n[blocks.st]\ntype=\"stats\"\n");
+    REQUIRE_MESSAGE(n.error.empty(), (n.error + n.diagnostics.format()));
+    CHECK(figure(n.result, "st", "mean") == 3.0);
+}
+
+TEST_CASE("bad numbers and short rows name file, line and column") {
+    CHECK(run_on("a,b\n1,2\n3,x7\n").error.find("data.csv:3: column 2 (b): not a number: 'x7'") !=
+          std::string::npos);
+    CHECK(
+        run_on("a,b\n1,2\n3\n").error.find("data.csv:3: column 2 (b): the row has only 1 fields") !=
+        std::string::npos);
+    CHECK(run_on("a,b\n1,1e999\n").error.find("out of range") != std::string::npos);
+}
+
+TEST_CASE("missing values follow the policy") {
+    CHECK(figure(run_on("a,b\n1,\n2,nan\n3,4\n").result, "st", "nan_count") == 2);
+    CHECK(figure(run_on("a,b\n1,\n2,nan\n3,4\n", {"src.missing=skip_row"}).result, "st", "count") ==
+          1);
+    CHECK(run_on("a,b\n1,\n", {"src.missing=error"})
+              .error.find("data.csv:2: column 2 (b): missing value") != std::string::npos);
+}
+
+TEST_CASE("empty file, unknown column, missing file, folder") {
+    const auto empty = run_on("");
+    CHECK(empty.diagnostics.format().find("file is empty") != std::string::npos);
+    const auto unknown = run_on("a,c\n1,2\n");
+    CHECK(unknown.diagnostics.format().find("column 'b' is not in") != std::string::npos);
+    CHECK(unknown.diagnostics.format().find("columns: a, c") != std::string::npos);
+    const auto dir = temp_folder();
+    const auto missing = run_graph(csv_graph, {}, 0, true, dir);
+    CHECK(missing.diagnostics.format().find("input file") != std::string::npos);
+    std::filesystem::create_directory(dir / "data.csv");
+    CHECK(run_graph(csv_graph, {}, 0, true, dir).diagnostics.format().find("is a folder") !=
+          std::string::npos);
+}
+
+TEST_CASE("a time column makes an irregular stream and must increase") {
+    const char* timed = R"([graph]
+connections = ["src.b -> out.b"]
+[blocks.src]
+type = "csv_source"
+path = "data.csv"
+columns = ["b"]
+time_column = "t"
+time_unit = "ms"
+[blocks.out]
+type = "csv_sink"
+path = "o.csv"
+columns = ["b"]
+)";
+    const auto dir = temp_folder();
+    write_file(dir / "data.csv", "t,b\n0,1\n10,2\n30,3\n31,4\n");
+    const auto ok = run_graph(timed, {}, 3, false, dir);
+    REQUIRE_MESSAGE(ok.error.empty(), (ok.error + ok.diagnostics.format()));
+    const auto rows = read_csv_numbers(dir / "o.csv");
+    REQUIRE(rows.size() == 4);
+    CHECK(rows[2][0] == doctest::Approx(0.030));
+    CHECK(rows[3][0] == doctest::Approx(0.031));
+
+    write_file(dir / "data.csv", "t,b\n0,1\n10,2\n10,3\n5,4\n40,5\n");
+    CHECK(run_graph(timed, {}, 3, false, dir)
+              .error.find("data.csv:4: column 't': time 0.01 s does not increase") !=
+          std::string::npos);
+    const auto dropped = run_graph(timed, {"src.bad_time=drop"}, 3, false, dir);
+    REQUIRE(dropped.error.empty());
+    CHECK(figure(dropped.result, "src", "dropped_rows") == 2);
+    CHECK(read_csv_numbers(dir / "o.csv").size() == 3);
+}
+
+TEST_CASE("binary source: float32 and float64, truncated files") {
+    const auto dir = temp_folder();
+    {
+        std::ofstream f(dir / "d.bin", std::ios::binary);
+        for (int i = 0; i < 10; ++i) {
+            const double x = i, y = -2.0 * i;
+            f.write(reinterpret_cast<const char*>(&x), 8);
+            f.write(reinterpret_cast<const char*>(&y), 8);
+        }
+        std::ofstream g(dir / "f.bin", std::ios::binary);
+        for (int i = 0; i < 10; ++i) {
+            const float x = 0.5f * static_cast<float>(i);
+            g.write(reinterpret_cast<const char*>(&x), 4);
+        }
+    }
+    const char* graph = R"([graph]
+connections = ["src.y -> st.in"]
+[blocks.src]
+type = "binary_source"
+path = "d.bin"
+channels = ["x", "y"]
+sample_rate_hz = 10.0
+[blocks.st]
+type = "stats"
+)";
+    const auto o = run_graph(graph, {}, 3, false, dir);
+    REQUIRE_MESSAGE(o.error.empty(), (o.error + o.diagnostics.format()));
+    CHECK(figure(o.result, "st", "mean") == doctest::Approx(-9.0));
+    const auto f = run_graph(
+        graph,
+        {"src.path=" + (dir / "f.bin").string(), "src.format=float32", "src.channels=[\"y\"]"}, 4,
+        false, dir);
+    REQUIRE(f.error.empty());
+    CHECK(figure(f.result, "st", "mean") == doctest::Approx(2.25));
+    std::filesystem::resize_file(dir / "d.bin", 10 * 16 - 3);
+    CHECK(run_graph(graph, {}, 3, false, dir).diagnostics.format().find("not a whole number") !=
+          std::string::npos);
+}

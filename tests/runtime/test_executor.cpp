@@ -1,0 +1,193 @@
+// The executor: chunking never changes results; fan-out, alignment, rate changes, whole-record
+// output and end of stream behave as documented; a stuck block is reported, not waited for.
+#include "graph_test_support.hpp"
+
+#include <doctest/doctest.h>
+
+#include <fstream>
+#include <sstream>
+
+using namespace sensorflow;
+using namespace sensorflow::testing;
+
+namespace {
+
+std::string slurp(const std::filesystem::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+// A graph with fan-out, a two-input block, decimation, interpolation and a whole-record block.
+const char* mixed_graph = R"([graph]
+connections = [
+  "sig.out -> sum.a", "noise.out -> sum.b",
+  "sum.out -> k.in", "sum.out -> dec.in", "sum.out -> rev.in",
+  "k.out -> file.scaled", "sum.out -> file.raw", "k.out -> st.in",
+  "dec.out -> rep.in", "rep.out -> dfile.x", "rev.out -> rfile.x",
+]
+[blocks.sig]
+type = "sine"
+samples = 10007
+frequency_hz = 3.0
+[blocks.noise]
+type = "white_noise"
+samples = 10007
+seed = 3
+[blocks.sum]
+type = "add"
+[blocks.k]
+type = "gain"
+k = 0.25
+[blocks.dec]
+type = "keep_every"
+factor = 3
+[blocks.rep]
+type = "repeat"
+factor = 2
+[blocks.rev]
+type = "reverse"
+[blocks.st]
+type = "stats"
+[blocks.file]
+type = "csv_sink"
+path = "main.csv"
+columns = ["raw", "scaled"]
+[blocks.dfile]
+type = "csv_sink"
+path = "decimated.csv"
+columns = ["x"]
+[blocks.rfile]
+type = "csv_sink"
+path = "reversed.csv"
+columns = ["x"]
+)";
+
+} // namespace
+
+TEST_CASE("results are bit-identical for chunk sizes 1, 7 and 4096") {
+    std::vector<std::array<std::string, 3>> outputs;
+    std::vector<double> means;
+    for (std::size_t chunk : {1u, 7u, 4096u}) {
+        const auto dir = temp_folder();
+        const GraphOutcome o = run_graph(mixed_graph, {}, chunk, false, dir);
+        REQUIRE_MESSAGE(o.valid, o.diagnostics.format());
+        REQUIRE_MESSAGE(o.error.empty(), o.error);
+        outputs.push_back(
+            {slurp(dir / "main.csv"), slurp(dir / "decimated.csv"), slurp(dir / "reversed.csv")});
+        means.push_back(figure(o.result, "st", "mean"));
+    }
+    for (std::size_t i = 1; i < outputs.size(); ++i) {
+        CHECK(outputs[i][0] == outputs[0][0]);
+        CHECK(outputs[i][1] == outputs[0][1]);
+        CHECK(outputs[i][2] == outputs[0][2]);
+        CHECK(means[i] == means[0]);
+    }
+}
+
+TEST_CASE("fan-out, decimation, interpolation and whole-record output carry the right samples") {
+    const auto dir = temp_folder();
+    const GraphOutcome o = run_graph(mixed_graph, {}, 64, false, dir);
+    REQUIRE(o.error.empty());
+    const auto main = read_csv_numbers(dir / "main.csv");
+    const auto dec = read_csv_numbers(dir / "decimated.csv");
+    const auto rev = read_csv_numbers(dir / "reversed.csv");
+    REQUIRE(main.size() == 10007);
+    for (std::size_t i = 0; i < main.size(); i += 97) {
+        CHECK(main[i][2] == doctest::Approx(0.25 * main[i][1]).epsilon(1e-15));
+        CHECK(main[i][0] == doctest::Approx(i / 100.0));
+    }
+    // ceil(10007 / 3) kept samples, each repeated twice, at 100 / 3 * 2 Hz.
+    REQUIRE(dec.size() == 2 * 3336);
+    for (std::size_t j = 0; j < dec.size(); j += 41) CHECK(dec[j][1] == main[3 * (j / 2)][1]);
+    CHECK(dec[1][0] == doctest::Approx(1.0 / (200.0 / 3.0)));
+    REQUIRE(rev.size() == main.size());
+    for (std::size_t i = 0; i < rev.size(); i += 113)
+        CHECK(rev[i][1] == main[main.size() - 1 - i][1]);
+    CHECK(figure(o.result, "st", "count") == 10007);
+}
+
+TEST_CASE("aligned inputs of different lengths end with the shorter one") {
+    const GraphOutcome o = run_graph(R"([graph]
+connections = ["a.out -> s.a", "b.out -> s.b", "s.out -> st.in"]
+[blocks.a]
+type = "constant"
+value = 1.0
+samples = 1000
+[blocks.b]
+type = "constant"
+value = 2.0
+samples = 777
+[blocks.s]
+type = "add"
+[blocks.st]
+type = "stats"
+)",
+                                     {}, 100);
+    REQUIRE(o.error.empty());
+    CHECK(figure(o.result, "st", "count") == 777);
+    CHECK(figure(o.result, "st", "mean") == 3.0);
+}
+
+TEST_CASE("independent inputs") {
+    const auto dir = temp_folder();
+    const GraphOutcome o = run_graph(R"([graph]
+connections = ["a.out -> z.a", "b.out -> z.b", "z.out -> f.x"]
+[blocks.a]
+type = "ramp"
+samples = 50
+[blocks.b]
+type = "constant"
+value = -1.0
+samples = 30
+[blocks.z]
+type = "zip"
+[blocks.f]
+type = "csv_sink"
+path = "zip.csv"
+columns = ["x"]
+time = false
+)",
+                                     {}, 7, false, dir);
+    REQUIRE_MESSAGE(o.error.empty(), o.error);
+    const auto rows = read_csv_numbers(dir / "zip.csv");
+    REQUIRE(rows.size() == 60);
+    CHECK(rows[0][0] == 0.0);
+    CHECK(rows[1][0] == -1.0);
+    CHECK(rows[58][0] == doctest::Approx(0.29));
+}
+
+TEST_CASE("a block that makes no progress stops the run with its name") {
+    const GraphOutcome o =
+        run_graph("[graph]\nconnections=[\"s -> n\"]\n[blocks.s]\ntype=\"stuck\"\n"
+                  "[blocks.n]\ntype=\"null\"\n");
+    CHECK(o.valid);
+    CHECK(o.error.find("stopped making progress") != std::string::npos);
+    CHECK(o.error.find("'s'") != std::string::npos);
+}
+
+TEST_CASE("a failed run leaves no output file behind") {
+    const auto dir = temp_folder();
+    write_file(dir / "bad.csv", "t,x\n0,1\n1,2\n2,oops\n3,4\n");
+    const GraphOutcome o = run_graph(R"([graph]
+connections = ["src.x -> out.x"]
+[blocks.src]
+type = "csv_source"
+path = "bad.csv"
+columns = ["x"]
+sample_rate_hz = 1.0
+[blocks.out]
+type = "csv_sink"
+path = "out.csv"
+columns = ["x"]
+)",
+                                     {}, 1, false, dir);
+    CHECK(o.error.find("bad.csv:4: column 2 (x): not a number: 'oops'") != std::string::npos);
+    std::size_t files = 0;
+    for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+        files++;
+        CHECK(entry.path().filename().string().find("out.csv") == std::string::npos);
+    }
+    CHECK(files == 2); // graph.toml and bad.csv
+}

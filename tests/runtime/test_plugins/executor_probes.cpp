@@ -1,0 +1,128 @@
+// Blocks that exercise the executor's less common paths: decimation, interpolation, output
+// emitted only after the end of input, and independent inputs.
+#include <sensorflow/sdk.hpp>
+
+#include <vector>
+
+namespace {
+
+using namespace sensorflow;
+
+/// Keeps samples 0, D, 2D, ... (decimation without filtering).
+class KeepEvery final : public Block {
+public:
+    static BlockSpec spec() {
+        return BlockSpec("keep_every", "keeps every factor-th sample")
+            .input("in", "x")
+            .output("out", "x[0], x[D], ...")
+            .param(ParamSpec::integer("factor", "D").default_to(3).at_least(1))
+            .rate_changing();
+    }
+    void start(StartContext& ctx) override {
+        d_ = static_cast<std::uint32_t>(ctx.params().integer("factor"));
+        ctx.set_rate_change({1, d_});
+    }
+    void process(ProcessContext& ctx) override {
+        std::size_t j = 0;
+        const auto in = ctx.in(0);
+        for (std::size_t i = 0; i < in.size(); ++i)
+            if ((ctx.in_position(0) + i) % d_ == 0) ctx.out(0)[j++] = in[i];
+        if (j != ctx.out(0).size()) throw Error("runtime sized the output wrongly");
+    }
+
+private:
+    std::uint32_t d_ = 1;
+};
+
+/// Repeats each sample U times.
+class Repeat final : public Block {
+public:
+    static BlockSpec spec() {
+        return BlockSpec("repeat", "repeats every sample")
+            .input("in", "x")
+            .output("out", "x, x, ...")
+            .param(ParamSpec::integer("factor", "U").default_to(2).at_least(1))
+            .rate_changing();
+    }
+    void start(StartContext& ctx) override {
+        u_ = static_cast<std::uint32_t>(ctx.params().integer("factor"));
+        ctx.set_rate_change({u_, 1});
+    }
+    void process(ProcessContext& ctx) override {
+        const auto in = ctx.in(0);
+        for (std::size_t i = 0; i < in.size(); ++i)
+            for (std::uint32_t k = 0; k < u_; ++k) ctx.out(0)[i * u_ + k] = in[i];
+    }
+
+private:
+    std::uint32_t u_ = 1;
+};
+
+/// Emits its whole input reversed, after the input has ended (a stand-in for whole-record
+/// blocks such as smoothers). Holds the record in memory: a test block only.
+class Reverse final : public Block {
+public:
+    static BlockSpec spec() {
+        return BlockSpec("reverse", "the whole input, reversed, after the end")
+            .input("in", "x")
+            .output("out", "x reversed")
+            .variable_production();
+    }
+    void start(StartContext&) override {}
+    void process(ProcessContext& ctx) override {
+        for (double v : ctx.in(0)) kept_.push_back(v);
+        if (!ctx.end_of_input()) return;
+        const std::size_t n = std::min(ctx.out(0).size(), kept_.size());
+        for (std::size_t i = 0; i < n; ++i) {
+            ctx.out(0)[i] = kept_.back();
+            kept_.pop_back();
+        }
+        ctx.produce(0, n);
+        if (kept_.empty()) ctx.finish_stream();
+    }
+
+private:
+    std::vector<double> kept_;
+};
+
+/// Interleaves its two inputs independently: a, b, a, b... as long as both have data.
+class Zip final : public Block {
+public:
+    static BlockSpec spec() {
+        return BlockSpec("zip", "a0, b0, a1, b1, ...")
+            .input("a", "x")
+            .input("b", "y")
+            .output("out", "interleaved")
+            .independent_inputs();
+    }
+    void start(StartContext&) override {}
+    void process(ProcessContext& ctx) override {
+        const std::size_t n = std::min({ctx.in(0).size(), ctx.in(1).size(), ctx.out(0).size() / 2});
+        for (std::size_t i = 0; i < n; ++i) {
+            ctx.out(0)[2 * i] = ctx.in(0)[i];
+            ctx.out(0)[2 * i + 1] = ctx.in(1)[i];
+        }
+        ctx.consume(0, n);
+        ctx.consume(1, n);
+        ctx.produce(0, 2 * n);
+        if (n == 0 && (ctx.in_ended(0) || ctx.in_ended(1))) ctx.finish_stream();
+    }
+};
+
+/// A source that never ends and never produces: the executor must stop it, not hang.
+class Stuck final : public Block {
+public:
+    static BlockSpec spec() {
+        return BlockSpec("stuck", "produces nothing, forever")
+            .output("out", "nothing")
+            .variable_production();
+    }
+    void start(StartContext& ctx) override { ctx.output(0).sample_rate_hz = 1.0; }
+    void process(ProcessContext&) override {}
+};
+
+} // namespace
+
+SENSORFLOW_PLUGIN("executor_probes", sensorflow::block<KeepEvery>(), sensorflow::block<Repeat>(),
+                  sensorflow::block<Reverse>(), sensorflow::block<Zip>(),
+                  sensorflow::block<Stuck>())
