@@ -177,6 +177,20 @@ type = "add"
 type = "stats"
 )";
     check_at(graph_errors(u), "unit mismatch", 9, 9, "unit_convert");
+
+    // A port that declares its unit: the edge into it is checked by the planner.
+    const char* port = R"([graph]
+connections = ["temp.out -> sink.temperature"]
+[blocks.temp]
+type = "constant"
+unit = "K"
+[blocks.sink]
+type = "celsius_sink"
+)";
+    check_at(graph_errors(port),
+             "unit mismatch: 'temp.out' carries K but 'sink.temperature' expects degC", 2, 29,
+             "unit_convert");
+    CHECK(graph_errors(port, {"temp.unit=degC"}).empty());
 }
 
 TEST_CASE("all errors are reported at once") {

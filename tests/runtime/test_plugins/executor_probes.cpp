@@ -121,8 +121,19 @@ public:
     void process(ProcessContext&) override {}
 };
 
+/// A sink whose input port requires degrees Celsius, for the planner's unit check on edges.
+class CelsiusSink final : public Block {
+public:
+    static BlockSpec spec() {
+        return BlockSpec("celsius_sink", "accepts only degC").input("temperature", "T", "degC");
+    }
+    void start(StartContext&) override {}
+    void process(ProcessContext&) override {}
+};
+
 } // namespace
 
-SENSORFLOW_PLUGIN("executor_probes", sensorflow::block<KeepEvery>(), sensorflow::block<Repeat>(),
+SENSORFLOW_PLUGIN("executor_probes", sensorflow::block<CelsiusSink>(),
+                  sensorflow::block<KeepEvery>(), sensorflow::block<Repeat>(),
                   sensorflow::block<Reverse>(), sensorflow::block<Zip>(),
                   sensorflow::block<Stuck>())
