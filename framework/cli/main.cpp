@@ -81,6 +81,7 @@ int main(int argc, char** argv) {
 
     CommonOptions run_opts, validate_opts, dot_opts;
     bool dry_run = false, quiet = false;
+    app.fallthrough(); // global options such as --plugin-path may follow the subcommand
     auto* run = app.add_subcommand("run", "Run a graph");
     add_graph_options(*run, run_opts);
     run->add_flag("--dry-run", dry_run, "Check and print the resolved plan; run nothing");

@@ -206,11 +206,13 @@ Plan build_plan(GraphDocument document, const PluginRegistry& registry,
             else
                 (ref == &c.from ? from : to) = it->second;
         }
-        if (!from || !to) continue;
-        if (!candidates[*from].params || !candidates[*to].params) continue;
-        auto from_port = resolve_port(c.from, candidates[*from], true, out);
-        auto to_port = resolve_port(c.to, candidates[*to], false, out);
-        if (!from_port || !to_port) continue;
+        // Resolve each side that can be resolved, so that one bad block does not make its
+        // neighbours' inputs look unconnected.
+        std::optional<std::size_t> from_port, to_port;
+        if (from && candidates[*from].params)
+            from_port = resolve_port(c.from, candidates[*from], true, out);
+        if (to && candidates[*to].params) to_port = resolve_port(c.to, candidates[*to], false, out);
+        if (!to_port) continue;
         auto [it, inserted] = fed.emplace(std::make_pair(*to, *to_port), c.to.where);
         if (!inserted) {
             const std::string port = candidates[*to].inputs[*to_port].name;
@@ -219,6 +221,7 @@ Plan build_plan(GraphDocument document, const PluginRegistry& registry,
                           "; to combine two streams use an 'add' block");
             continue;
         }
+        if (!from_port) continue;
         edges.push_back({*from, *from_port, *to, *to_port, c.to.where});
     }
 
@@ -226,7 +229,7 @@ Plan build_plan(GraphDocument document, const PluginRegistry& registry,
     bool has_sink = false;
     for (std::size_t b = 0; b < candidates.size(); ++b) {
         const Candidate& c = candidates[b];
-        if (!c.registered) continue;
+        if (!c.registered || !c.params) continue;
         has_sink = has_sink || c.registered->spec.kind() == BlockKind::sink;
         const auto& inputs = c.inputs;
         for (std::size_t i = 0; i < inputs.size(); ++i)

@@ -76,6 +76,7 @@ expect 1 "truncated.csv:5: column 2 \(x\): missing value" -- "$sf" run "$work/cs
 # A plugin path entry that is not a shared library is reported, and the rest still works.
 printf 'not a library' >"$work/libsensorflow_junk.so"
 expect 0 "failed .*libsensorflow_junk.so: not a loadable shared library" -- "$sf" --plugin-path "$work/libsensorflow_junk.so" plugins
+expect 0 "failed .*libsensorflow_junk.so" -- "$sf" plugins --plugin-path "$work/libsensorflow_junk.so"
 
 echo "cli: $passes passed, $failures failed"
 [[ $failures -eq 0 ]]

@@ -210,6 +210,8 @@ type = "statz"
     CHECK(find(d, "out of range"));
     CHECK(find(d, "no parameter 'gain'"));
     CHECK(find(d, "unknown block type 'statz'"));
+    // A rejected block does not make its neighbours' inputs look unconnected.
+    CHECK(!find(d, "is not connected"));
 }
 
 TEST_CASE("overrides from the command line") {
