@@ -29,6 +29,7 @@ extern "C" void on_signal(int) {
 struct CommonOptions {
     std::vector<std::string> plugin_paths;
     std::vector<std::string> overrides;
+    std::vector<std::string> includes;
     std::optional<std::size_t> chunk_size;
     std::string output_dir = ".";
     std::string graph;
@@ -37,22 +38,26 @@ struct CommonOptions {
 void add_graph_options(CLI::App& cmd, CommonOptions& o) {
     cmd.add_option("graph", o.graph, "Graph file (TOML)")->required();
     cmd.add_option("--set,-s", o.overrides, "Override a parameter: block.param=value (repeatable)");
+    cmd.add_option(
+        "--include,-i", o.includes,
+        "Merge a parameter file of [blocks.NAME] tables, e.g. a calibration (repeatable)");
     cmd.add_option("--chunk-size", o.chunk_size, "Samples per processing chunk (default 4096)");
     cmd.add_option("--out,-o", o.output_dir, "Folder that relative output paths are written to");
+}
+
+std::vector<fs::path> to_paths(const std::vector<std::string>& v) {
+    return {v.begin(), v.end()};
 }
 
 rt::GraphRequest request_from(const CommonOptions& o, bool dry_run) {
     rt::GraphRequest r;
     r.graph = o.graph;
+    r.includes = to_paths(o.includes);
     r.options.overrides = o.overrides;
     r.options.chunk_size = o.chunk_size;
     r.options.output_dir = o.output_dir;
     r.options.dry_run = dry_run;
     return r;
-}
-
-std::vector<fs::path> to_paths(const std::vector<std::string>& v) {
-    return {v.begin(), v.end()};
 }
 
 void print_reports(const rt::RunResult& result) {

@@ -16,8 +16,8 @@ namespace fs = std::filesystem;
 namespace {
 
 const std::vector<std::string> top_level_keys = {"graph", "blocks"};
-const std::vector<std::string> graph_keys = {"name", "description", "connections", "chunk_size",
-                                             "plugin_path"};
+const std::vector<std::string> graph_keys = {"name",       "description", "connections",
+                                             "chunk_size", "plugin_path", "include"};
 
 bool is_identifier(std::string_view s) {
     if (s.empty() || !(std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_')) return false;
@@ -70,6 +70,21 @@ void read_graph_table(const toml::table& graph, GraphDocument& doc, const std::s
             }
         } else if (k == "chunk_size") {
             doc.chunk_size = to_value(node, file);
+        } else if (k == "include") {
+            const Value files = to_value(node, file);
+            auto add = [&](const Value& v) {
+                if (!v.is_string()) {
+                    out.error(v.where(), "graph.include entries must be file names (strings)");
+                    return;
+                }
+                fs::path p = v.as_string();
+                doc.includes.emplace_back(p.is_absolute() ? p : doc.file.parent_path() / p,
+                                          v.where());
+            };
+            if (files.is_array())
+                for (const Value& v : files.as_array()) add(v);
+            else
+                add(files);
         } else if (k == "plugin_path") {
             const Value paths = to_value(node, file);
             const fs::path base = doc.file.parent_path();
@@ -121,7 +136,7 @@ void read_blocks_table(const toml::table& blocks, GraphDocument& doc, const std:
                 continue;
             }
             entry.params.push_back(
-                {name, location_of(pkey.source(), file), to_value(pnode, file), false});
+                {name, location_of(pkey.source(), file), to_value(pnode, file), false, {}});
         }
         if (!has_type)
             out.error(entry.where, "block '" + entry.name + "' has no type",
@@ -253,6 +268,80 @@ GraphDocument load_graph_document(const fs::path& file, Diagnostics& out) {
     return parse_graph_document(text.str(), file, out);
 }
 
+namespace {
+void set_parameter(BlockEntry& entry, ParamEntry param) {
+    for (ParamEntry& p : entry.params)
+        if (p.name == param.name) {
+            p = std::move(param);
+            return;
+        }
+    entry.params.push_back(std::move(param));
+}
+
+std::vector<std::string> block_names(const GraphDocument& doc) {
+    std::vector<std::string> names;
+    for (const BlockEntry& b : doc.blocks) names.push_back(b.name);
+    return names;
+}
+
+void merge_fragment(GraphDocument& doc, const fs::path& path, const SourceLocation& named_at,
+                    Diagnostics& out) {
+    std::error_code ec;
+    if (!fs::is_regular_file(path, ec)) {
+        out.error(named_at, "included file '" + path.string() + "' not found",
+                  "it is written by the graph that computes these parameters (a calibration or "
+                  "identification graph): run that graph first");
+        return;
+    }
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream text;
+    text << in.rdbuf();
+    const std::string name = path.string();
+    toml::table root;
+    try {
+        root = toml::parse(text.str(), name);
+    } catch (const toml::parse_error& e) {
+        out.error(location_of(e.source(), name), "malformed TOML: " + std::string(e.description()));
+        return;
+    }
+    for (auto&& [key, node] : root) {
+        const SourceLocation where = location_of(key.source(), name);
+        if (key.str() != "blocks" || !node.is_table()) {
+            out.error(where, "an included file holds only [blocks.NAME] tables of parameters");
+            continue;
+        }
+        for (auto&& [block, params] : *node.as_table()) {
+            const SourceLocation block_where = location_of(block.source(), name);
+            BlockEntry* entry = doc.find_block(block.str());
+            if (!entry) {
+                out.error(block_where, "the graph has no block '" + std::string(block.str()) + "'",
+                          suggestion(block.str(), block_names(doc)));
+                continue;
+            }
+            if (!params.is_table()) {
+                out.error(block_where, "blocks." + std::string(block.str()) + " must be a table");
+                continue;
+            }
+            for (auto&& [pkey, pnode] : *params.as_table()) {
+                if (pkey.str() == "type") {
+                    out.error(location_of(pkey.source(), name),
+                              "an included file sets parameters, not block types");
+                    continue;
+                }
+                set_parameter(*entry, {std::string(pkey.str()), location_of(pkey.source(), name),
+                                       to_value(pnode, name), false, path.parent_path()});
+            }
+        }
+    }
+}
+} // namespace
+
+void apply_includes(GraphDocument& doc, const std::vector<fs::path>& extra, Diagnostics& out) {
+    for (const auto& [path, where] : doc.includes) merge_fragment(doc, path, where, out);
+    for (const fs::path& path : extra)
+        merge_fragment(doc, path, {"--include " + path.string(), 0, 0}, out);
+}
+
 void apply_overrides(GraphDocument& doc, const std::vector<std::string>& assignments,
                      Diagnostics& out) {
     for (const std::string& assignment : assignments) {
@@ -284,10 +373,8 @@ void apply_overrides(GraphDocument& doc, const std::vector<std::string>& assignm
         }
         BlockEntry* entry = doc.find_block(block);
         if (!entry) {
-            std::vector<std::string> names;
-            for (const BlockEntry& b : doc.blocks) names.push_back(b.name);
             out.error(where, "no block named '" + block + "' in the graph",
-                      suggestion(block, names));
+                      suggestion(block, block_names(doc)));
             continue;
         }
         if (param == "type") {
@@ -299,15 +386,8 @@ void apply_overrides(GraphDocument& doc, const std::vector<std::string>& assignm
             }
             continue;
         }
-        bool replaced = false;
-        for (ParamEntry& p : entry->params)
-            if (p.name == param) {
-                p.value = value;
-                p.key_where = where;
-                p.from_command_line = true;
-                replaced = true;
-            }
-        if (!replaced) entry->params.push_back({param, where, value, true});
+        std::error_code ec;
+        set_parameter(*entry, {param, where, value, true, fs::current_path(ec)});
     }
 }
 

@@ -18,6 +18,8 @@ struct ParamEntry {
     SourceLocation key_where;
     Value value;
     bool from_command_line = false;
+    /// Folder that a relative input path in this value is relative to (empty: the graph's).
+    std::filesystem::path relative_to;
 };
 
 struct BlockEntry {
@@ -47,6 +49,8 @@ struct GraphDocument {
     std::vector<Connection> connections;
     std::optional<Value> chunk_size;
     std::vector<std::filesystem::path> plugin_path; ///< resolved against the file's folder
+    /// Parameter fragments to merge, resolved against the file's folder, with where each is named.
+    std::vector<std::pair<std::filesystem::path, SourceLocation>> includes;
     SourceLocation graph_where;
 
     BlockEntry* find_block(std::string_view name);
@@ -63,6 +67,12 @@ GraphDocument parse_graph_document(const std::string& text, const std::filesyste
 /// Applies `block.param=value` overrides (value in TOML syntax; bare words are strings).
 void apply_overrides(GraphDocument& doc, const std::vector<std::string>& assignments,
                      Diagnostics& out);
+
+/// Merges parameter fragments: files of [blocks.NAME] tables whose values override the graph's
+/// (as written by calibration and identification sinks). The graph's own `include` list comes
+/// first, then `extra` (--include); a missing file is an error at the place that names it.
+void apply_includes(GraphDocument& doc, const std::vector<std::filesystem::path>& extra,
+                    Diagnostics& out);
 
 /// Parses "a.out -> b.in" (or a chain "a -> b -> c"); errors point inside the string.
 std::vector<Connection> parse_connection(const std::string& text, const SourceLocation& where,

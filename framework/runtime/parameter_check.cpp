@@ -162,8 +162,8 @@ std::optional<ResolvedParameters> check_parameters(const BlockEntry& entry, cons
             if (path.is_relative()) {
                 if (p->type == ParamType::output_path)
                     path = bases.output_dir / path;
-                else if (!given.from_command_line)
-                    path = bases.graph_dir / path;
+                else
+                    path = (given.relative_to.empty() ? bases.graph_dir : given.relative_to) / path;
             }
             path = path.lexically_normal();
             if (p->type == ParamType::input_path) {

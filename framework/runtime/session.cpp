@@ -12,6 +12,7 @@ Plan prepare_graph(const GraphRequest& request, PluginRegistry& registry) {
     GraphDocument document = load_graph_document(request.graph, problems);
     if (!problems.empty())
         throw GraphError(std::move(problems)); // unreadable file: nothing else to check
+    apply_includes(document, request.includes, problems);
     apply_overrides(document, request.options.overrides, problems);
     for (const auto& path : document.plugin_path) {
         const std::size_t failures = registry.failed().size();

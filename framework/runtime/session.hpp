@@ -11,6 +11,7 @@ namespace sensorflow::runtime {
 
 struct GraphRequest {
     std::filesystem::path graph;
+    std::vector<std::filesystem::path> includes; ///< --include parameter fragments
     PlanOptions options;
 };
 

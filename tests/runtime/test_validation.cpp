@@ -242,3 +242,36 @@ TEST_CASE("a block's own configuration error is located at its parameter") {
     g.replace(g.find("samples = 100"), 13, "samples = 100\nfrequency_hz = 80.0");
     check_at(graph_errors(g), "Nyquist", 7, 16);
 }
+
+TEST_CASE("parameter files are merged, and located when wrong") {
+    const auto dir = sensorflow::testing::temp_folder();
+    sensorflow::testing::write_file(dir / "calibration.toml", "[blocks.k]\nk = 4.0\n");
+    std::string g = valid_graph;
+    g.replace(0, 8, "[graph]\ninclude = [\"calibration.toml\"]\n");
+    auto ok = sensorflow::testing::run_graph(g, {}, 0, false, dir);
+    REQUIRE_MESSAGE(ok.valid, ok.diagnostics.format());
+    CHECK(sensorflow::testing::figure(ok.result, "sink", "max") ==
+          doctest::Approx(4.0).epsilon(1e-3));
+    // --set still wins over an included value.
+    auto set = sensorflow::testing::run_graph(g, {"k.k=1"}, 0, false, dir);
+    CHECK(sensorflow::testing::figure(set.result, "sink", "max") ==
+          doctest::Approx(1.0).epsilon(1e-3));
+
+    sensorflow::testing::write_file(dir / "calibration.toml",
+                                    "[blocks.kk]\nk = 4.0\n[blocks.k]\nkay = 1\n");
+    const auto bad = sensorflow::testing::run_graph(g, {}, 0, true, dir).diagnostics;
+    const auto* unknown_block = find(bad, "the graph has no block 'kk'");
+    REQUIRE(unknown_block);
+    CHECK(unknown_block->where.file.ends_with("calibration.toml"));
+    CHECK(unknown_block->where.line == 1);
+    const auto* unknown_param = find(bad, "has no parameter 'kay'");
+    REQUIRE(unknown_param);
+    CHECK(unknown_param->where.line == 4);
+
+    std::filesystem::remove(dir / "calibration.toml");
+    const auto missing = sensorflow::testing::run_graph(g, {}, 0, true, dir).diagnostics;
+    const auto* m = find(missing, "included file");
+    REQUIRE(m);
+    CHECK(m->where.line == 2);
+    CHECK(m->hint.find("run that graph first") != std::string::npos);
+}
