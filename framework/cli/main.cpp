@@ -1,6 +1,7 @@
 // The `sensorflow` command. Exit codes: 0 success; 1 the run failed (bad data, numerical
 // failure, I/O); 2 command-line usage error; 3 the graph is invalid (nothing ran);
 // 130 interrupted.
+#include "batch_command.hpp"
 #include "runtime/executor.hpp"
 #include "runtime/nearest_name.hpp"
 #include "runtime/plan_text.hpp"
@@ -102,6 +103,9 @@ int main(int argc, char** argv) {
         app.add_subcommand("describe", "Ports, parameters, units, limits of a block type");
     describe->add_option("type", describe_type, "Block type")->required();
 
+    sensorflow::cli::BatchOptions batch_opts;
+    auto* batch = sensorflow::cli::add_batch_command(app, batch_opts);
+
     auto* plugins =
         app.add_subcommand("plugins", "Loaded plugin files and files that failed, with reasons");
 
@@ -167,6 +171,7 @@ int main(int argc, char** argv) {
             rt::write_dot(plan, std::cout);
             return ok;
         }
+        if (*batch) return sensorflow::cli::run_batch_command(batch_opts, registry, stop_requested);
         if (*run) {
             rt::Plan plan = rt::prepare_graph(request_from(run_opts, false), registry);
             rt::ExecutionHooks hooks;

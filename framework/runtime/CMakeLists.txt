@@ -10,10 +10,12 @@ add_library(sensorflow_runtime STATIC
   plan_text.cpp
   plugin_registry.cpp
   session.cpp
+  batch.cpp
   toml_value.cpp)
 add_library(sensorflow::runtime ALIAS sensorflow_runtime)
 target_include_directories(sensorflow_runtime PUBLIC ${PROJECT_SOURCE_DIR}/framework)
-target_link_libraries(sensorflow_runtime PUBLIC sensorflow::sdk tomlplusplus::tomlplusplus
+find_package(Threads REQUIRED)
+target_link_libraries(sensorflow_runtime PUBLIC sensorflow::sdk tomlplusplus::tomlplusplus Threads::Threads
   Boost::filesystem ${CMAKE_DL_LIBS})
 file(RELATIVE_PATH relative_plugin_dir
   ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR} ${CMAKE_INSTALL_PREFIX}/${SENSORFLOW_INSTALL_PLUGIN_DIR})

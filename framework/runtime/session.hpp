@@ -22,4 +22,12 @@ void load_plugins(PluginRegistry& registry, const std::vector<std::filesystem::p
 /// first. Throws GraphError with every problem found.
 Plan prepare_graph(const GraphRequest& request, PluginRegistry& registry);
 
+/// The same with a registry that is only read (safe from many threads at once): the graph's
+/// plugin_path must have been loaded before, with load_graph_plugins.
+Plan prepare_graph_readonly(const GraphRequest& request, const PluginRegistry& registry);
+
+/// Loads a graph file's plugin_path into `registry`; problems (unreadable file, failing plugin)
+/// are thrown as GraphError.
+void load_graph_plugins(const std::filesystem::path& graph, PluginRegistry& registry);
+
 } // namespace sensorflow::runtime
