@@ -5,6 +5,7 @@ packages=(
   cmake g++ make
   libeigen3-dev libboost-dev libboost-filesystem-dev libboost-graph-dev
   libtomlplusplus-dev doctest-dev libcli11-dev libbenchmark-dev
+  libopenmpi-dev openmpi-bin
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -8,6 +8,6 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 ctest --test-dir "$root/build" --output-on-failure -j"$(nproc)"
 if [[ ${SENSORFLOW_SKIP_SANITIZE:-0} != 1 ]]; then
   SENSORFLOW_BUILD_DIR=$root/build-sanitize CMAKE_BUILD_TYPE=Debug \
-    "$root/scripts/build.sh" -DSENSORFLOW_SANITIZE=ON -DSENSORFLOW_BUILD_BENCH=OFF
+    "$root/scripts/build.sh" -DSENSORFLOW_SANITIZE=ON -DSENSORFLOW_BUILD_BENCH=OFF -DSENSORFLOW_WITH_MPI=OFF
   ASAN_OPTIONS=detect_leaks=0 ctest --test-dir "$root/build-sanitize" --output-on-failure -j"$(nproc)"
 fi

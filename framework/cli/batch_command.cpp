@@ -1,6 +1,9 @@
 #include "batch_command.hpp"
 
 #include "runtime/batch.hpp"
+#ifdef SENSORFLOW_WITH_MPI
+#include "runtime/batch_mpi.hpp"
+#endif
 
 #include <chrono>
 #include <condition_variable>
@@ -181,11 +184,22 @@ int run_batch_command(const BatchOptions& o, runtime::PluginRegistry& registry,
     request.threads = o.threads ? o.threads : std::max(1u, std::thread::hardware_concurrency());
     request.resume = o.resume;
 
-    const auto items = runtime::plan_batch(request);
+    const auto items = runtime::plan_batch(request); // the same on every rank
     fs::create_directories(request.output_dir);
     runtime::BatchProgress progress;
     progress.total = items.size();
     std::vector<runtime::ItemResult> results;
+#ifdef SENSORFLOW_WITH_MPI
+    if (runtime::mpi::size() > 1) {
+        const bool coordinator = runtime::mpi::rank() == 0;
+        {
+            ProgressReporter reporter(progress, coordinator && !o.quiet);
+            results =
+                runtime::mpi::run_batch_distributed(request, items, registry, &stop, progress);
+        }
+        if (!coordinator) return 0; // rank 0 reports for everyone
+    } else
+#endif
     {
         ProgressReporter reporter(progress, !o.quiet);
         results = runtime::run_batch(request, items, registry, &stop, progress);

@@ -3,6 +3,9 @@
 // 130 interrupted.
 #include "batch_command.hpp"
 #include "runtime/executor.hpp"
+#ifdef SENSORFLOW_WITH_MPI
+#include "runtime/batch_mpi.hpp"
+#endif
 #include "runtime/nearest_name.hpp"
 #include "runtime/plan_text.hpp"
 #include "runtime/session.hpp"
@@ -73,7 +76,24 @@ void print_reports(const rt::RunResult& result) {
 
 } // namespace
 
+namespace {
+int run_command(int argc, char** argv);
+}
+
 int main(int argc, char** argv) {
+#ifdef SENSORFLOW_WITH_MPI
+    // Under mpirun/srun, MPI is set up before anything else (it may edit argv).
+    sensorflow::runtime::mpi::started_under_mpi(argc, argv);
+    const int code = run_command(argc, argv);
+    sensorflow::runtime::mpi::shutdown();
+    return code;
+#else
+    return run_command(argc, argv);
+#endif
+}
+
+namespace {
+int run_command(int argc, char** argv) {
     CLI::App app{"sensorflow " SENSORFLOW_SDK_VERSION
                  " — dataflow graphs of plugin blocks for correcting microsensor signals"};
     app.require_subcommand(1);
@@ -193,3 +213,4 @@ int main(int argc, char** argv) {
     }
     return ok;
 }
+} // namespace

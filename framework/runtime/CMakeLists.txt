@@ -23,3 +23,18 @@ target_compile_definitions(sensorflow_runtime PRIVATE
   SENSORFLOW_RELATIVE_PLUGIN_DIR="${relative_plugin_dir}"
   SENSORFLOW_INSTALLED_PLUGIN_DIR="${CMAKE_INSTALL_PREFIX}/${SENSORFLOW_INSTALL_PLUGIN_DIR}")
 sensorflow_strict_warnings(sensorflow_runtime)
+
+# Batch across machines: only with MPI (OpenMPI from Debian); off when it is absent.
+find_package(MPI COMPONENTS CXX QUIET)
+if(MPI_CXX_FOUND)
+  set(mpi_default ON)
+else()
+  set(mpi_default OFF)
+endif()
+option(SENSORFLOW_WITH_MPI "Build `sensorflow batch` with MPI support" ${mpi_default})
+if(SENSORFLOW_WITH_MPI)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+  target_sources(sensorflow_runtime PRIVATE batch_mpi.cpp)
+  target_link_libraries(sensorflow_runtime PUBLIC MPI::MPI_CXX)
+  target_compile_definitions(sensorflow_runtime PUBLIC SENSORFLOW_WITH_MPI=1)
+endif()

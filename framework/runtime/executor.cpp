@@ -12,10 +12,33 @@ namespace {
 
 constexpr std::size_t none = std::numeric_limits<std::size_t>::max();
 
+// Allocates without zero-filling: a buffer's samples are always written before they are read,
+// and untouched pages then cost no page fault (a linear chain only ever uses the first chunk
+// of each buffer's two).
+template <class T>
+struct UninitializedAllocator : std::allocator<T> {
+    template <class U>
+    struct rebind {
+        using other = UninitializedAllocator<U>;
+    };
+    UninitializedAllocator() = default;
+    template <class U>
+    UninitializedAllocator(const UninitializedAllocator<U>&) noexcept {}
+    template <class U>
+    void construct(U* p) noexcept {
+        ::new (static_cast<void*>(p)) U;
+    }
+    template <class U, class... Args>
+    void construct(U* p, Args&&... args) {
+        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+    }
+};
+using SampleVector = std::vector<double, UninitializedAllocator<double>>;
+
 // One output port's samples (and timestamps, for irregular streams). Positions are indices in
 // the stream; data[0] holds sample `base`.
 struct PortBuffer {
-    std::vector<double> data, time;
+    SampleVector data, time;
     bool timed = false;
     std::uint64_t base = 0;
     std::size_t size = 0;
@@ -54,9 +77,9 @@ public:
                 PortBuffer buf;
                 const std::size_t capacity =
                     2 * chunk_ * std::max<std::size_t>(1, pb.rate.interpolation);
-                buf.data.assign(capacity, 0.0);
+                buf.data.resize(capacity);
                 buf.timed = !pb.outputs[p].is_uniform();
-                if (buf.timed) buf.time.assign(capacity, 0.0);
+                if (buf.timed) buf.time.resize(capacity);
                 buf.readers = pb.output_edges[p];
                 n.outputs.push_back(buffers_.size());
                 buffers_.push_back(std::move(buf));
@@ -71,6 +94,9 @@ public:
                     total_known_ = false;
             }
         }
+        edge_buffer_.resize(plan.edges.size());
+        for (std::size_t e = 0; e < plan.edges.size(); ++e)
+            edge_buffer_[e] = nodes_[plan.edges[e].from_block].outputs[plan.edges[e].from_port];
     }
 
     RunResult run() {
@@ -93,10 +119,7 @@ public:
     }
 
 private:
-    PortBuffer& input_buffer(std::size_t edge) {
-        const PlannedEdge& e = plan_.edges[edge];
-        return buffers_[nodes_[e.from_block].outputs[e.from_port]];
-    }
+    PortBuffer& input_buffer(std::size_t edge) { return buffers_[edge_buffer_[edge]]; }
     std::size_t available(std::size_t edge) {
         return static_cast<std::size_t>(input_buffer(edge).end_position() - read_pos_[edge]);
     }
@@ -217,6 +240,9 @@ private:
         if (variable) {
             if (room == 0 && !n.outputs.empty()) return false;
             out_count = n.outputs.empty() ? 0 : std::min(room, 2 * chunk_);
+        } else if (n.planned->rate.interpolation == 1 && n.planned->rate.decimation == 1) {
+            count = std::min(count, room); // 1:1, the common case: no divisions
+            out_count = count;
         } else {
             count = std::min(count, max_inputs_for(n.planned->rate, n.consumed_total, room));
             out_count = fixed_output_count(n.planned->rate, n.consumed_total, count);
@@ -388,6 +414,7 @@ private:
     std::vector<Node> nodes_;
     std::vector<PortBuffer> buffers_;
     std::vector<std::uint64_t> read_pos_;
+    std::vector<std::size_t> edge_buffer_; // buffer each edge reads
     std::vector<std::size_t> sources_;
     std::vector<std::size_t> given_scratch_;
     std::uint64_t total_ = 0;

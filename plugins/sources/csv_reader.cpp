@@ -103,7 +103,8 @@ bool CsvReader::next_line(std::string_view& line) {
         begin_ += len + (nl ? 1 : 0);
         ++line_;
         if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-        if (line.empty() || (!format_.comment.empty() && line.starts_with(format_.comment)))
+        if (line.empty() || (!format_.comment.empty() && line[0] == format_.comment[0] &&
+                             line.starts_with(format_.comment)))
             continue;
         return true;
     }
@@ -116,12 +117,48 @@ void CsvReader::fail(std::size_t field, std::string_view text, const std::string
                     (text.empty() ? "" : ": '" + std::string(text.substr(0, 40)) + "'"));
 }
 
+// The common row: every wanted field a plain number ending at the delimiter or the line's end.
+// Anything else (spaces, quotes, missing values, NaN, a short row) returns false and the row is
+// parsed again by the general code in read(), which gives the same numbers and the errors.
+bool CsvReader::parse_plain(std::string_view line, const std::vector<double*>& values,
+                            std::size_t row) const {
+    const char delimiter = format_.delimiter;
+    const char* p = line.data();
+    const char* const end = p + line.size();
+    for (std::size_t f = 0; f < fields_needed_; ++f) {
+        const char* stop = end;
+        if (wanted_[f]) {
+            double v = 0;
+            const auto [q, ec] = std::from_chars(p, end, v);
+            if (ec != std::errc() || q == p || (q != end && *q != delimiter) || std::isnan(v))
+                return false;
+            values[wanted_[f] - 1][row] = v;
+            stop = q;
+        } else if (const void* d = std::memchr(p, delimiter, static_cast<std::size_t>(end - p))) {
+            stop = static_cast<const char*>(d);
+        }
+        if (f + 1 < fields_needed_) {
+            if (stop == end) return false; // too few fields: the general code reports it
+            p = stop + 1;
+        }
+    }
+    return true;
+}
+
 std::size_t CsvReader::read(std::size_t max_rows, const std::vector<double*>& values,
                             std::vector<std::uint64_t>* lines) {
     std::size_t rows = 0;
     if (lines && lines->size() < max_rows) lines->resize(max_rows);
+    // from_chars never reads these characters as part of a number, so a number ends at them.
+    const bool plain_ok =
+        std::string_view(",;\t| ").find(format_.delimiter) != std::string_view::npos;
     std::string_view line;
     while (rows < max_rows && next_line(line)) {
+        if (plain_ok && parse_plain(line, values, rows)) {
+            if (lines) (*lines)[rows] = line_;
+            ++rows;
+            continue;
+        }
         // Split only as far as the last wanted field.
         std::size_t field = 0, start = 0;
         while (field < fields_needed_) {

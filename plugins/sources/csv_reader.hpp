@@ -45,6 +45,8 @@ public:
 
 private:
     bool next_line(std::string_view& line);
+    bool parse_plain(std::string_view line, const std::vector<double*>& values,
+                     std::size_t row) const;
     [[noreturn]] void fail(std::size_t field, std::string_view text, const std::string& why) const;
 
     std::filesystem::path path_;

@@ -1,0 +1,242 @@
+// sensorflow_bench_prefilters: samples per second of the 4th-order Butterworth block (the
+// `butterworth` plugin block, 5 Hz at 100 Hz: two sections) through the real runtime, as ratios
+// against (a) a hand-written biquad cascade over the same number of samples in the same run and
+// (b) scipy.signal.sosfilt on the same filter (sosfilt_bench.py, if /usr/bin/python3 has scipy).
+//
+// Runtime side: a TOML graph `constant -> butterworth -> null` is written to a temporary file,
+// planned with prepare_graph() (untimed) and run with execute() (timed); the same graph without
+// the filter (`constant -> null`) is timed too, so that the block's own cost is the difference.
+// Times are thread CPU seconds, best of N, the two sides interleaved.
+//
+//   sensorflow_bench_prefilters [--samples N] [--repeat R] [--chunk C] [--no-python]
+#include "runtime/executor.hpp"
+#include "runtime/session.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <time.h>
+
+namespace fs = std::filesystem;
+namespace rt = sensorflow::runtime;
+
+namespace {
+
+inline void escape(const void* p) {
+    asm volatile("" : : "g"(p) : "memory");
+}
+
+double thread_cpu_seconds() {
+    timespec t{};
+    ::clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+// scipy.signal.butter(4, 5.0, fs=100.0, output='sos') as designed by the block (checked below
+// against the block's own summary, so the hand loop runs the very same coefficients).
+struct Section {
+    double b0, b1, b2, a1, a2;
+};
+
+/// The hand-written cascade: two biquads sample-major with their state in locals, the
+/// recurrence reassociated so that one multiply-subtract stays on the loop-carried path:
+/// y = ((b0 x + b1 x1) + q) - a1 y1, q' = b2 x1 - a2 y1.
+double hand_cascade(const std::vector<Section>& s, std::size_t total, std::size_t chunk,
+                    std::vector<double>& in, std::vector<double>& out) {
+    double x1a = 0, y1a = 0, qa = 0, x1b = 0, y1b = 0, qb = 0;
+    const Section A = s[0], B = s[1];
+    double last = 0.0;
+    for (std::size_t done = 0; done < total; done += chunk) {
+        const std::size_t n = std::min(chunk, total - done);
+        escape(in.data());
+        for (std::size_t i = 0; i < n; ++i) {
+            const double x = in[i];
+            const double ya = ((A.b0 * x + A.b1 * x1a) + qa) - A.a1 * y1a;
+            qa = A.b2 * x1a - A.a2 * y1a;
+            x1a = x;
+            y1a = ya;
+            const double yb = ((B.b0 * ya + B.b1 * x1b) + qb) - B.a1 * y1b;
+            qb = B.b2 * x1b - B.a2 * y1b;
+            x1b = ya;
+            y1b = yb;
+            out[i] = yb;
+        }
+        escape(out.data());
+        last = out[n - 1];
+    }
+    return last;
+}
+
+struct Options {
+    std::size_t samples = std::size_t{1} << 24;
+    int repeat = 5;
+    std::size_t chunk = 4096;
+    bool python = true;
+    fs::path plugins;
+};
+
+std::string graph_text(std::size_t samples, bool filter) {
+    std::string g = "[graph]\nconnections = [\"src -> ";
+    g += filter ? "lp -> sink\"]\n" : "sink\"]\n";
+    g += "[blocks.src]\ntype = \"constant\"\nvalue = 1.0\nsample_rate_hz = 100.0\nsamples = " +
+         std::to_string(samples) + "\n";
+    if (filter) g += "[blocks.lp]\ntype = \"butterworth\"\norder = 4\ncutoff_hz = 5.0\n";
+    g += "[blocks.sink]\ntype = \"null\"\n";
+    return g;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    Options o;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        auto next = [&]() -> std::string {
+            if (i + 1 >= argc) {
+                std::fprintf(stderr, "%s needs a value\n", a.c_str());
+                std::exit(2);
+            }
+            return argv[++i];
+        };
+        if (a == "--samples")
+            o.samples = std::stoull(next());
+        else if (a == "--repeat")
+            o.repeat = std::stoi(next());
+        else if (a == "--chunk")
+            o.chunk = std::stoull(next());
+        else if (a == "--no-python")
+            o.python = false;
+        else if (a == "--plugins")
+            o.plugins = next();
+        else {
+            std::fprintf(stderr,
+                         "usage: %s [--samples N] [--repeat R] [--chunk C] [--no-python] "
+                         "[--plugins DIR]\n",
+                         argv[0]);
+            return 2;
+        }
+    }
+    std::error_code ec;
+    if (o.plugins.empty())
+        o.plugins =
+            fs::read_symlink("/proc/self/exe", ec).parent_path() / SENSORFLOW_BENCH_PLUGIN_DIR;
+
+    rt::PluginRegistry registry;
+    registry.load(o.plugins, false);
+    const fs::path dir = fs::temp_directory_path() /
+                         ("sensorflow-bench-prefilters-" + std::to_string(std::random_device{}()));
+    fs::create_directories(dir);
+    auto plan_of = [&](bool filter) {
+        const fs::path file = dir / (filter ? "filter.toml" : "base.toml");
+        std::ofstream(file) << graph_text(o.samples, filter);
+        rt::GraphRequest request;
+        request.graph = file;
+        request.options.chunk_size = o.chunk;
+        request.options.output_dir = dir;
+        return file;
+    };
+    auto run_once = [&](const fs::path& file) {
+        rt::GraphRequest request;
+        request.graph = file;
+        request.options.chunk_size = o.chunk;
+        request.options.output_dir = dir;
+        rt::Plan plan = rt::prepare_graph(request, registry); // untimed
+        const double t0 = thread_cpu_seconds();
+        const rt::RunResult r = rt::execute(plan);
+        const double t = thread_cpu_seconds() - t0;
+        escape(&r);
+        return t;
+    };
+    const fs::path filter_graph = plan_of(true), base_graph = plan_of(false);
+
+    // The block's sections, read from its summary, so the hand loop uses identical coefficients.
+    std::vector<Section> sections;
+    {
+        rt::GraphRequest request;
+        request.graph = filter_graph;
+        request.options.dry_run = true;
+        request.options.output_dir = dir;
+        rt::Plan plan = rt::prepare_graph(request, registry);
+        for (const auto& b : plan.blocks)
+            if (b.name == "lp")
+                for (const std::string& line : b.block->summary()) {
+                    double c[6];
+                    if (std::sscanf(line.c_str(), "  section %*d: %lf %lf %lf %lf %lf %lf", &c[0],
+                                    &c[1], &c[2], &c[3], &c[4], &c[5]) == 6)
+                        sections.push_back({c[0], c[1], c[2], c[4], c[5]});
+                }
+    }
+    if (sections.size() != 2) {
+        std::fprintf(stderr, "expected 2 sections from the butterworth block, got %zu\n",
+                     sections.size());
+        return 1;
+    }
+
+    std::vector<double> in(o.chunk, 1.0), out(o.chunk, 0.0);
+    double best_hand = 1e300, best_graph = 1e300, best_base = 1e300;
+    double sink = 0.0;
+    for (int r = 0; r < o.repeat; ++r) {
+        const double t0 = thread_cpu_seconds();
+        sink += hand_cascade(sections, o.samples, o.chunk, in, out);
+        best_hand = std::min(best_hand, thread_cpu_seconds() - t0);
+        best_graph = std::min(best_graph, run_once(filter_graph));
+        best_base = std::min(best_base, run_once(base_graph));
+    }
+    fs::remove_all(dir, ec);
+    // The steady-state output of a unit DC-gain low-pass fed 1.0 is 1.0.
+    if (std::abs(sink / o.repeat - 1.0) > 1e-9) {
+        std::fprintf(stderr, "hand loop check failed: %.17g\n", sink / o.repeat);
+        return 1;
+    }
+
+    const double n = static_cast<double>(o.samples);
+    const double block_s = std::max(best_graph - best_base, 1e-12);
+    const double hand_rate = n / best_hand, block_rate = n / block_s, graph_rate = n / best_graph;
+
+    double scipy_rate = std::nan("");
+    std::string scipy_command;
+    if (o.python) {
+        scipy_command = "/usr/bin/python3 " + std::string(SENSORFLOW_BENCH_SCRIPT_DIR) +
+                        "/sosfilt_bench.py " + std::to_string(o.samples) + " " +
+                        std::to_string(o.repeat);
+        if (std::FILE* p = ::popen((scipy_command + " 2>/dev/null").c_str(), "r")) {
+            char line[256];
+            while (std::fgets(line, sizeof line, p))
+                std::sscanf(line, "sosfilt_samples_per_s %lf", &scipy_rate);
+            ::pclose(p);
+        }
+    }
+
+    std::printf(
+        "4th-order Butterworth (2 sections), %zu samples, chunk %zu, best of %d (thread CPU)\n",
+        o.samples, o.chunk, o.repeat);
+    std::printf("%-52s %14s %10s\n", "measurement", "Msamples/s", "ratio");
+    std::printf("%-52s %14.1f %10s\n", "hand-written biquad cascade (reference)", hand_rate / 1e6,
+                "1.00");
+    std::printf("%-52s %14.1f %10.2f\n", "butterworth block via runtime (graph - source/sink)",
+                block_rate / 1e6, block_rate / hand_rate);
+    std::printf("%-52s %14.1f %10.2f\n", "whole graph constant -> butterworth -> null",
+                graph_rate / 1e6, graph_rate / hand_rate);
+    if (!std::isnan(scipy_rate)) {
+        std::printf("%-52s %14.1f %10.2f\n", "scipy.signal.sosfilt (same filter)", scipy_rate / 1e6,
+                    scipy_rate / hand_rate);
+        std::printf("block / scipy sosfilt: %.2f   (whole graph / scipy: %.2f)\n",
+                    block_rate / scipy_rate, graph_rate / scipy_rate);
+        std::printf("scipy command: %s\n", scipy_command.c_str());
+    } else if (o.python) {
+        std::printf("scipy: not measured (no /usr/bin/python3 with scipy)\n");
+    }
+    std::printf("goal: block / hand >= 0.90 -> %s\n",
+                block_rate / hand_rate >= 0.9 ? "met" : "NOT met");
+    return 0;
+}
