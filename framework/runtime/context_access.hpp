@@ -71,6 +71,7 @@ public:
 
     static std::vector<Figure>& figures(FinishContext& ctx) { return ctx.figures_; }
     static std::vector<std::string>& lines(FinishContext& ctx) { return ctx.lines_; }
+    static std::vector<OutputFile*>& published(FinishContext& ctx) { return ctx.published_; }
 };
 
 } // namespace sensorflow::runtime

@@ -115,6 +115,8 @@ public:
                 hooks_.progress(result_.source_samples,
                                 total_known_ ? std::optional(total_) : std::nullopt);
         }
+        // Every block finished: only now do outputs appear under their names.
+        for (OutputFile* file : published_) file->commit();
         return std::move(result_);
     }
 
@@ -393,6 +395,7 @@ private:
         n.planned->block->finish(ctx);
         n.done = true;
         for (std::size_t buf : n.outputs) buffers_[buf].ended = true;
+        for (OutputFile* file : ContextAccess::published(ctx)) published_.push_back(file);
         auto& figures = ContextAccess::figures(ctx);
         auto& lines = ContextAccess::lines(ctx);
         if (!figures.empty() || !lines.empty())
@@ -420,6 +423,7 @@ private:
     std::uint64_t total_ = 0;
     bool total_known_ = true;
     RunResult result_;
+    std::vector<OutputFile*> published_;
 };
 
 } // namespace

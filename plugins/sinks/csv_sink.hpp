@@ -52,7 +52,7 @@ public:
     }
     void finish(FinishContext& ctx) override {
         if (!header_.empty()) file_.write(header_);
-        file_.commit();
+        ctx.publish(file_);
         ctx.print("wrote " + file_.target().string());
     }
 

@@ -83,7 +83,7 @@ public:
                 json_.write_number(f.value);
         }
         json_.write("}\n");
-        json_.commit();
+        ctx.publish(json_);
     }
 
 private:

@@ -103,29 +103,32 @@ void CsvSource::start(StartContext& ctx) {
     }
 
     double rate = p.has("sample_rate_hz") ? p.real("sample_rate_hz") : 0.0;
-    if (has_time_ && rate == 0.0) {
-        // Nominal rate from the median step of the first rows, for display and for blocks that
-        // need a nominal rate; the real times travel with the samples.
+    double start_time = 0.0;
+    if (has_time_) {
+        // The first rows give the start time and, unless given, a nominal rate (the median step)
+        // for display and for blocks that need one; the real times travel with the samples.
         CsvReader probe(path_, format_, {columns_.back()});
         std::vector<double> t(1024);
         std::vector<double*> target{t.data()};
         const std::size_t n = probe.read(t.size(), target);
+        if (n > 0 && std::isfinite(t[0])) start_time = t[0] * time_scale_;
         std::vector<double> steps;
         for (std::size_t i = 1; i < n; ++i)
             if (t[i] > t[i - 1]) steps.push_back((t[i] - t[i - 1]) * time_scale_);
-        if (steps.empty())
+        if (steps.empty() && rate == 0.0)
             throw ConfigError(path_.string() + ": cannot tell a sample rate from the time column "
                                                "(fewer than two increasing times)",
                               p.where("time_column"), "give sample_rate_hz");
         std::nth_element(steps.begin(),
                          steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2),
                          steps.end());
-        rate = 1.0 / steps[steps.size() / 2];
+        if (rate == 0.0) rate = 1.0 / steps[steps.size() / 2];
     }
     for (std::size_t i = 0; i < ctx.output_count(); ++i) {
         StreamInfo& s = ctx.output(i);
         s.sample_rate_hz = rate;
         s.timing = has_time_ ? Timing::irregular : Timing::uniform;
+        s.start_time_s = start_time;
         s.name = names[i];
         s.unit = units.empty() ? std::string() : units[i];
     }

@@ -5,6 +5,7 @@
 #pragma once
 
 #include "sensorflow/errors.hpp"
+#include "sensorflow/output_file.hpp"
 #include "sensorflow/params.hpp"
 #include "sensorflow/spec.hpp"
 #include "sensorflow/stream.hpp"
@@ -132,11 +133,16 @@ public:
     }
     /// A line of human-readable output (stdout for `run`; kept in logs for batch).
     void print(std::string line) { lines_.push_back(std::move(line)); }
+    /// Makes a finished output file visible (renamed into place) once the whole run has
+    /// succeeded, so that a failure anywhere in the graph leaves no output of it. The block must
+    /// keep the file object alive (a member) until it is destroyed.
+    void publish(OutputFile& file) { published_.push_back(&file); }
 
 private:
     friend class runtime::ContextAccess;
     std::vector<Figure> figures_;
     std::vector<std::string> lines_;
+    std::vector<OutputFile*> published_;
 };
 
 class Block {
