@@ -1,0 +1,5 @@
+add_executable(sensorflow_bench_batch bench_batch.cpp)
+target_link_libraries(sensorflow_bench_batch PRIVATE sensorflow::runtime)
+sensorflow_strict_warnings(sensorflow_bench_batch)
+add_dependencies(sensorflow_bench_batch sources arithmetic sinks)
+target_compile_definitions(sensorflow_bench_batch PRIVATE SENSORFLOW_BENCH_PLUGIN_DIR="${SENSORFLOW_BUILD_PLUGIN_DIR}")

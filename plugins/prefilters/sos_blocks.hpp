@@ -1,0 +1,359 @@
+// IIR prefilter blocks: a cascade of second-order sections designed in start() from physical
+// parameters and the input's sample rate, run streaming (scipy's sosfilt, optionally from the
+// steady state of the first sample like sosfilt_zi * x[0]) or zero-phase over the whole
+// recording (scipy's sosfiltfilt, same default padding) in bounded memory.
+//
+// Why independent_inputs() for one-input filters: a block's production mode is fixed by its
+// spec, and zero-phase filtering must emit its output after the end of its input (variable
+// production). With independent inputs the streaming case still moves exactly
+// min(input, room) samples per call, so one block type serves both modes without an internal
+// FIFO.
+#pragma once
+
+#include "design_errors.hpp"
+
+#include <sensorflow/dsp/exponential_smoother.hpp>
+#include <sensorflow/dsp/frequency_response.hpp>
+#include <sensorflow/dsp/iir_design.hpp>
+#include <sensorflow/dsp/sos_filter.hpp>
+#include <sensorflow/dsp/zero_phase_filter.hpp>
+
+#include <charconv>
+#include <memory>
+#include <optional>
+
+namespace sensorflow::prefilters {
+
+/// Shortest text that reads back to the same double.
+inline std::string number_text(double v) {
+    char buf[32];
+    auto res = std::to_chars(buf, buf + sizeof buf, v);
+    return std::string(buf, res.ptr);
+}
+
+inline std::string hz_text(double v) {
+    return number_text(v) + " Hz";
+}
+
+/// The options every SOS block shares, added to its own parameters.
+inline BlockSpec sos_block_spec(BlockSpec spec) {
+    return std::move(spec)
+        .input("in", "signal, uniformly sampled")
+        .output("out", "filtered signal (same rate and unit)")
+        .param(ParamSpec::boolean("steady_state_start",
+                                  "start as if the first sample had been there forever "
+                                  "(scipy sosfilt_zi scaled by the first value): no start-up "
+                                  "transient")
+                   .default_to(false))
+        .param(ParamSpec::boolean("zero_phase",
+                                  "forward-backward filtering over the whole recording (scipy "
+                                  "sosfiltfilt): no delay, squared magnitude; output comes after "
+                                  "the end of the input, memory bounded by spilling to disk")
+                   .default_to(false))
+        .param(ParamSpec::integer("padlen",
+                                  "zero_phase: samples of odd extension at each end (default as "
+                                  "scipy: 3 (2 sections + 1 - zeros at z = 0 ...))")
+                   .at_least(0))
+        .independent_inputs()
+        .uniform_rate_only();
+}
+
+class SosBlock : public Block {
+public:
+    void start(StartContext& ctx) final {
+        const Parameters& p = ctx.params();
+        fs_ = ctx.input(0).sample_rate_hz;
+        sos_ = design(p, fs_);
+        filter_.emplace(sos_);
+        steady_ = p.boolean("steady_state_start");
+        zero_phase_ = p.boolean("zero_phase");
+        if (p.has("padlen") && !zero_phase_)
+            p.fail("padlen", "applies only with zero_phase = true");
+        if (zero_phase_ && steady_)
+            p.fail(
+                "steady_state_start",
+                "zero_phase chooses its own initial states (as sosfiltfilt); drop one of the two");
+        if (zero_phase_) {
+            padlen_ = p.has("padlen") ? static_cast<std::size_t>(p.integer("padlen"))
+                                      : dsp::default_filtfilt_padlen(sos_);
+            const auto& len = ctx.input(0).length;
+            if (len && *len <= padlen_)
+                p.fail(p.has("padlen") ? "padlen" : "zero_phase",
+                       "the recording has " + std::to_string(*len) +
+                           " samples; zero-phase filtering with padlen = " +
+                           std::to_string(padlen_) + " needs more than that",
+                       "use a longer recording, a smaller padlen, or zero_phase = false");
+            scratch_ = ctx.scratch_dir();
+            block_samples_ = std::max<std::size_t>(ctx.chunk_size(), 4096);
+        }
+    }
+
+    void process(ProcessContext& ctx) final {
+        const auto in = ctx.in(0);
+        const auto out = ctx.out(0);
+        if (!zero_phase_) {
+            const std::size_t n = std::min(in.size(), out.size());
+            if (n > 0 && first_) {
+                if (steady_) filter_->reset_steady_state(in[0]);
+                first_ = false;
+            }
+            filter_->process(in.first(n), out.first(n));
+            ctx.consume(0, n);
+            ctx.produce(0, n);
+            if (ctx.end_of_input() && n == in.size()) ctx.finish_stream();
+            return;
+        }
+        if (!zero_phase_filter_) {
+            dsp::ZeroPhaseOptions options;
+            options.padlen = padlen_;
+            options.block_samples = block_samples_;
+            zero_phase_filter_ = std::make_unique<dsp::ZeroPhaseFilter>(sos_, scratch_, options);
+        }
+        if (!in.empty()) zero_phase_filter_->push(in);
+        ctx.consume(0, in.size());
+        if (!ctx.end_of_input()) return;
+        if (!backward_done_) {
+            try {
+                zero_phase_filter_->finish();
+            } catch (const dsp::FilterDesignError&) {
+                throw DataError(
+                    "the recording has " + std::to_string(zero_phase_filter_->samples_pushed()) +
+                    " samples; zero-phase filtering with padlen = " + std::to_string(padlen_) +
+                    " needs more than that");
+            }
+            backward_done_ = true;
+        }
+        ctx.produce(0, zero_phase_filter_->drain(out));
+        if (zero_phase_filter_->samples_remaining() == 0) ctx.finish_stream();
+    }
+
+    std::vector<std::string> summary() const override {
+        std::vector<std::string> lines;
+        lines.push_back(
+            what() + " at fs = " + hz_text(fs_) + ": " + std::to_string(sos_.size()) +
+            " second-order section(s) [b0 b1 b2 a0 a1 a2]" +
+            (zero_phase_ ? ", zero-phase (forward-backward, padlen " + std::to_string(padlen_) + ")"
+                         : "") +
+            (steady_ ? ", steady-state start" : ""));
+        for (std::size_t i = 0; i < sos_.size(); ++i) {
+            std::string line = "  section " + std::to_string(i + 1) + ":";
+            for (double c : sos_[i]) {
+                line += ' ';
+                line += number_text(c);
+            }
+            lines.push_back(line);
+        }
+        return lines;
+    }
+    bool has_frequency_response() const override { return true; }
+    std::complex<double> frequency_response(double frequency_hz) const override {
+        const double f[1] = {frequency_hz};
+        const std::complex<double> h = dsp::sos_frequency_response(sos_, f, fs_)[0];
+        return zero_phase_ ? std::complex<double>(std::norm(h), 0.0) : h;
+    }
+
+    const dsp::Sos& sos() const { return sos_; }
+
+protected:
+    /// The sections for sample rate `fs_hz`; throws ConfigError at the offending parameter.
+    virtual dsp::Sos design(const Parameters& params, double fs_hz) = 0;
+    /// One line saying what was designed ("Butterworth low-pass, order 4, cutoff 5 Hz").
+    virtual std::string what() const = 0;
+
+private:
+    double fs_ = 0.0;
+    dsp::Sos sos_;
+    std::optional<dsp::SosFilter> filter_;
+    bool steady_ = false, zero_phase_ = false, first_ = true, backward_done_ = false;
+    std::size_t padlen_ = 0, block_samples_ = 65536;
+    std::filesystem::path scratch_;
+    std::unique_ptr<dsp::ZeroPhaseFilter> zero_phase_filter_;
+};
+
+/// Reads `band` and its edges: cutoff_hz for low/high-pass, low_hz and high_hz for band filters.
+struct BandEdges {
+    dsp::Band band = dsp::Band::lowpass;
+    double f1 = 0.0, f2 = 0.0;
+
+    static BandEdges read(const Parameters& p) {
+        BandEdges e;
+        e.band = *dsp::parse_band(p.string("band"));
+        const bool two = e.band == dsp::Band::bandpass || e.band == dsp::Band::bandstop;
+        const std::string band(dsp::band_name(e.band));
+        if (two) {
+            if (p.has("cutoff_hz"))
+                p.fail("cutoff_hz", "a " + band + " filter has two edges, not one cutoff",
+                       "give low_hz and high_hz instead");
+            for (const char* edge : {"low_hz", "high_hz"})
+                if (!p.has(edge))
+                    throw ConfigError(std::string("a ") + band + " filter needs " + edge,
+                                      p.block_location(),
+                                      std::string("add ") + edge + " = ... (Hz)");
+            e.f1 = p.real("low_hz");
+            e.f2 = p.real("high_hz");
+        } else {
+            for (const char* edge : {"low_hz", "high_hz"})
+                if (p.has(edge))
+                    p.fail(edge, "a " + band + " filter has one cutoff, not band edges",
+                           "give cutoff_hz instead (or band = \"bandpass\" / \"bandstop\")");
+            if (!p.has("cutoff_hz"))
+                throw ConfigError("a " + band + " filter needs cutoff_hz", p.block_location(),
+                                  "add cutoff_hz = ... (Hz)");
+            e.f1 = p.real("cutoff_hz");
+        }
+        return e;
+    }
+    bool two_edges() const { return band == dsp::Band::bandpass || band == dsp::Band::bandstop; }
+    std::string text() const {
+        std::string s(dsp::band_name(band));
+        if (two_edges()) return s + " " + hz_text(f1) + " to " + hz_text(f2);
+        return s + ", cutoff " + hz_text(f1);
+    }
+};
+
+inline BlockSpec band_params(BlockSpec spec) {
+    return std::move(spec)
+        .param(ParamSpec::string("band", "lowpass, highpass, bandpass or bandstop")
+                   .default_to("lowpass")
+                   .one_of({"lowpass", "highpass", "bandpass", "bandstop"}))
+        .param(ParamSpec::integer("order",
+                                  "filter order (band-pass and band-stop filters have twice as "
+                                  "many poles)")
+                   .default_to(4)
+                   .at_least(dsp::min_iir_order)
+                   .at_most(dsp::max_iir_order))
+        .param(ParamSpec::real("cutoff_hz", "cutoff of a lowpass or highpass (below fs/2)")
+                   .in_unit("Hz")
+                   .above(0))
+        .param(ParamSpec::real("low_hz", "lower band edge of a bandpass or bandstop")
+                   .in_unit("Hz")
+                   .above(0))
+        .param(ParamSpec::real("high_hz", "upper band edge of a bandpass or bandstop")
+                   .in_unit("Hz")
+                   .above(0));
+}
+
+template <class Design>
+dsp::Sos design_band(const Parameters& p, const BandEdges& e, Design&& design) {
+    if (e.two_edges())
+        return designed(p, {{"f1_hz", "low_hz"}, {"f2_hz", "high_hz"}},
+                        std::forward<Design>(design));
+    return designed(p, {{"f1_hz", "cutoff_hz"}}, std::forward<Design>(design));
+}
+
+class Butterworth final : public SosBlock {
+public:
+    static BlockSpec spec() {
+        return sos_block_spec(band_params(BlockSpec(
+            "butterworth",
+            "Butterworth IIR filter (maximally flat pass band) as second-order sections, designed "
+            "for the input's sample rate: scipy.signal.butter(order, ..., fs=, output='sos').")));
+    }
+
+protected:
+    dsp::Sos design(const Parameters& p, double fs) override {
+        edges_ = BandEdges::read(p);
+        order_ = static_cast<int>(p.integer("order"));
+        return design_band(p, edges_, [&] {
+            return dsp::design_butterworth(edges_.band, order_, edges_.f1, edges_.f2, fs);
+        });
+    }
+    std::string what() const override {
+        return "Butterworth " + edges_.text() + ", order " + std::to_string(order_);
+    }
+
+private:
+    BandEdges edges_;
+    int order_ = 0;
+};
+
+class Chebyshev1 final : public SosBlock {
+public:
+    static BlockSpec spec() {
+        return sos_block_spec(
+            band_params(BlockSpec("chebyshev1",
+                                  "Chebyshev type I IIR filter (equiripple pass band, steeper "
+                                  "roll-off) as second-order sections: "
+                                  "scipy.signal.cheby1(order, ripple_db, ..., fs=, output='sos').")
+                            .param(ParamSpec::real("ripple_db", "pass-band ripple, peak to peak")
+                                       .in_unit("dB")
+                                       .default_to(1.0)
+                                       .above(0))));
+    }
+
+protected:
+    dsp::Sos design(const Parameters& p, double fs) override {
+        edges_ = BandEdges::read(p);
+        order_ = static_cast<int>(p.integer("order"));
+        ripple_ = p.real("ripple_db");
+        return design_band(p, edges_, [&] {
+            return dsp::design_chebyshev1(edges_.band, order_, ripple_, edges_.f1, edges_.f2, fs);
+        });
+    }
+    std::string what() const override {
+        return "Chebyshev I " + edges_.text() + ", order " + std::to_string(order_) + ", ripple " +
+               number_text(ripple_) + " dB";
+    }
+
+private:
+    BandEdges edges_;
+    int order_ = 0;
+    double ripple_ = 0.0;
+};
+
+class Notch final : public SosBlock {
+public:
+    static BlockSpec spec() {
+        return sos_block_spec(
+            BlockSpec("notch",
+                      "Second-order notch removing one frequency (mains hum, a vibration mode): "
+                      "scipy.signal.iirnotch(centre_hz, quality, fs=).")
+                .param(ParamSpec::real("centre_hz", "frequency to remove (below fs/2)")
+                           .in_unit("Hz")
+                           .require()
+                           .above(0))
+                .param(ParamSpec::real("quality", "quality factor: centre_hz / -3 dB bandwidth")
+                           .default_to(30.0)
+                           .above(0)));
+    }
+
+protected:
+    dsp::Sos design(const Parameters& p, double fs) override {
+        centre_ = p.real("centre_hz");
+        quality_ = p.real("quality");
+        return designed(p, {{"f0_hz", "centre_hz"}},
+                        [&] { return dsp::Sos{dsp::design_notch(centre_, quality_, fs)}; });
+    }
+    std::string what() const override {
+        return "notch at " + hz_text(centre_) + ", quality " + number_text(quality_);
+    }
+
+private:
+    double centre_ = 0.0, quality_ = 0.0;
+};
+
+class ExponentialSmoothing final : public SosBlock {
+public:
+    static BlockSpec spec() {
+        return sos_block_spec(
+            BlockSpec("exponential_smoothing",
+                      "First-order low-pass y += a (x - y), a = 1 - exp(-dt / tau_s): the exact "
+                      "discretisation of tau dy/dt + y = x (unity DC gain).")
+                .param(ParamSpec::real("tau_s", "time constant").in_unit("s").require().above(0)));
+    }
+
+protected:
+    dsp::Sos design(const Parameters& p, double fs) override {
+        tau_ = p.real("tau_s");
+        return designed(p, {},
+                        [&] { return dsp::Sos{dsp::exponential_smoothing_section(tau_, fs)}; });
+    }
+    std::string what() const override {
+        return "exponential smoothing, tau " + number_text(tau_) + " s";
+    }
+
+private:
+    double tau_ = 0.0;
+};
+
+} // namespace sensorflow::prefilters
