@@ -1,6 +1,7 @@
 // The `sensorflow` command. Exit codes: 0 success; 1 the run failed (bad data, numerical
 // failure, I/O); 2 command-line usage error; 3 the graph is invalid (nothing ran);
 // 130 interrupted.
+#include "analysis_commands.hpp"
 #include "batch_command.hpp"
 #include "runtime/executor.hpp"
 #ifdef SENSORFLOW_WITH_MPI
@@ -126,6 +127,11 @@ int run_command(int argc, char** argv) {
     sensorflow::cli::BatchOptions batch_opts;
     auto* batch = sensorflow::cli::add_batch_command(app, batch_opts);
 
+    sensorflow::cli::InspectOptions inspect_opts;
+    auto* inspect = sensorflow::cli::add_inspect_command(app, inspect_opts);
+    sensorflow::cli::ResponseOptions response_opts;
+    auto* response = sensorflow::cli::add_response_command(app, response_opts);
+
     auto* plugins =
         app.add_subcommand("plugins", "Loaded plugin files and files that failed, with reasons");
 
@@ -191,6 +197,8 @@ int run_command(int argc, char** argv) {
             rt::write_dot(plan, std::cout);
             return ok;
         }
+        if (*inspect) return sensorflow::cli::run_inspect_command(inspect_opts, registry);
+        if (*response) return sensorflow::cli::run_response_command(response_opts, registry);
         if (*batch) return sensorflow::cli::run_batch_command(batch_opts, registry, stop_requested);
         if (*run) {
             rt::Plan plan = rt::prepare_graph(request_from(run_opts, false), registry);

@@ -78,5 +78,13 @@ printf 'not a library' >"$work/libsensorflow_junk.so"
 expect 0 "failed .*libsensorflow_junk.so: not a loadable shared library" -- "$sf" --plugin-path "$work/libsensorflow_junk.so" plugins
 expect 0 "failed .*libsensorflow_junk.so" -- "$sf" plugins --plugin-path "$work/libsensorflow_junk.so"
 
+# inspect and response.
+printf 'time_s,x\n0,1\n0.01,2\n0.02,3\n0.5,4\n0.51,5\n' >"$work/timed.csv"
+expect 0 "gaps \(steps > 3 x median = 10.00 ms\): 1, .*longest 0.48 s" -- "$sf" inspect "$work/timed.csv"
+expect 1 "no column 'when'" -- "$sf" inspect "$work/timed.csv" --time-column when
+expect 0 "^frequency_hz,magnitude" -- "$sf" response "$src/graphs/prefilters/lowpass.toml" lp --freqs 1,2
+expect 1 "has no frequency response" -- "$sf" response "$src/graphs/prefilters/lowpass.toml" summary
+expect 1 "did you mean 'lp'" -- "$sf" response "$src/graphs/prefilters/lowpass.toml" lpp
+
 echo "cli: $passes passed, $failures failed"
 [[ $failures -eq 0 ]]
