@@ -80,7 +80,7 @@ expect 0 "failed .*libsensorflow_junk.so" -- "$sf" plugins --plugin-path "$work/
 
 # inspect and response.
 printf 'time_s,x\n0,1\n0.01,2\n0.02,3\n0.5,4\n0.51,5\n' >"$work/timed.csv"
-expect 0 "gaps \(steps > 3 x median = 10.00 ms\): 1, .*longest 0.48 s" -- "$sf" inspect "$work/timed.csv"
+expect 0 "gaps \(steps > 3 x median = 30 ms\): 1, .*longest 0.48 s at t = 0.02 s" -- "$sf" inspect "$work/timed.csv"
 expect 1 "no column 'when'" -- "$sf" inspect "$work/timed.csv" --time-column when
 expect 0 "^frequency_hz,magnitude" -- "$sf" response "$src/graphs/prefilters/lowpass.toml" lp --freqs 1,2
 expect 1 "has no frequency response" -- "$sf" response "$src/graphs/prefilters/lowpass.toml" summary
