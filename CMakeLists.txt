@@ -19,6 +19,7 @@ option(SENSORFLOW_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSan
 include(GNUInstallDirs)
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(SensorflowWarnings)
+include(SensorflowFolders)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED COMPONENTS filesystem)

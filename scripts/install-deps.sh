@@ -4,7 +4,7 @@ set -euo pipefail
 packages=(
   cmake g++ make
   libeigen3-dev libboost-dev libboost-filesystem-dev libboost-graph-dev
-  libtomlplusplus-dev doctest-dev libcli11-dev libbenchmark-dev
+  libtomlplusplus-dev doctest-dev libcli11-dev
   libopenmpi-dev openmpi-bin
 )
 missing=()

@@ -18,11 +18,4 @@ function(sensorflow_add_test name)
 endfunction()
 
 # Each subfolder holds the tests of one part of the project.
-file(GLOB test_groups LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} *)
-list(SORT test_groups)
-foreach(group IN LISTS test_groups)
-  if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${group} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${group}/CMakeLists.txt
-     AND NOT ${group} IN_LIST SENSORFLOW_EXCLUDE_FOLDERS)
-    add_subdirectory(${group})
-  endif()
-endforeach()
+sensorflow_add_subfolders()

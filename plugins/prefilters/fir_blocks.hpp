@@ -209,14 +209,7 @@ public:
                               ", " + std::to_string(sos_.size()) + " sections"
                         : "FIR Hamming, " + std::to_string(taps_.size()) + " taps, cutoff " +
                               hz_text(fs_ / (2.0 * factor_)))};
-        for (std::size_t i = 0; i < sos_.size(); ++i) {
-            std::string line = "  section " + std::to_string(i + 1) + ":";
-            for (double c : sos_[i]) {
-                line += ' ';
-                line += number_text(c);
-            }
-            lines.push_back(line);
-        }
+        append_section_lines(lines, sos_);
         return lines;
     }
     /// Response of the anti-alias filter, at the input rate, before downsampling.

@@ -35,6 +35,18 @@ inline std::string hz_text(double v) {
     return number_text(v) + " Hz";
 }
 
+/// One "section i: b0 b1 b2 a0 a1 a2" line per second-order section, for summary().
+inline void append_section_lines(std::vector<std::string>& lines, const dsp::Sos& sos) {
+    for (std::size_t i = 0; i < sos.size(); ++i) {
+        std::string line = "  section " + std::to_string(i + 1) + ":";
+        for (double c : sos[i]) {
+            line += ' ';
+            line += number_text(c);
+        }
+        lines.push_back(line);
+    }
+}
+
 /// The options every SOS block shares, added to its own parameters.
 inline BlockSpec sos_block_spec(BlockSpec spec) {
     return std::move(spec)
@@ -135,14 +147,7 @@ public:
             (zero_phase_ ? ", zero-phase (forward-backward, padlen " + std::to_string(padlen_) + ")"
                          : "") +
             (steady_ ? ", steady-state start" : ""));
-        for (std::size_t i = 0; i < sos_.size(); ++i) {
-            std::string line = "  section " + std::to_string(i + 1) + ":";
-            for (double c : sos_[i]) {
-                line += ' ';
-                line += number_text(c);
-            }
-            lines.push_back(line);
-        }
+        append_section_lines(lines, sos_);
         return lines;
     }
     bool has_frequency_response() const override { return true; }
