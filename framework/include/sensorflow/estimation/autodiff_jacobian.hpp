@@ -18,7 +18,8 @@ using AutoDiffScalar = Eigen::AutoDiffScalar<Eigen::Matrix<double, N, 1>>;
 
 /// value = fn(x), jacobian = d fn / dx at x, for a fixed state size N.
 template <int N, int Out, class Fn>
-void autodiff_jacobian(Fn&& fn, const Eigen::Matrix<double, N, 1>& x, Eigen::Matrix<double, Out, 1>& value,
+void autodiff_jacobian(Fn&& fn, const Eigen::Matrix<double, N, 1>& x,
+                       Eigen::Matrix<double, Out, 1>& value,
                        Eigen::Matrix<double, Out, N>& jacobian) {
     static_assert(N != Eigen::Dynamic, "autodiff_jacobian needs a fixed state size");
     Eigen::Matrix<AutoDiffScalar<N>, N, 1> ax;

@@ -97,8 +97,8 @@ public:
         const auto n = static_cast<Eigen::Index>(state_size());
         if (initial.mean && initial.mean->size() != n)
             throw ConfigError("initial mean of '" + name_ + "' has " +
-                                  std::to_string(initial.mean->size()) + " entries, the component has " +
-                                  std::to_string(n) + " states",
+                                  std::to_string(initial.mean->size()) +
+                                  " entries, the component has " + std::to_string(n) + " states",
                               where_);
         if (initial.covariance) {
             if (initial.covariance->rows() != n || initial.covariance->cols() != n)

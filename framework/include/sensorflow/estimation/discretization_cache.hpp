@@ -18,7 +18,8 @@ public:
     };
 
     explicit DiscretizationCache(const Model& model, std::size_t capacity = 4)
-        : model_(&model), entries_(std::max<std::size_t>(capacity, 1)) {}
+        : model_(&model)
+        , entries_(std::max<std::size_t>(capacity, 1)) {}
 
     /// Phi and Q for period dt (exact match on dt: the cache is for repeated periods, not nearby
     /// ones). The reference stays valid until the next call.

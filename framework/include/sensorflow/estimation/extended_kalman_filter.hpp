@@ -31,23 +31,34 @@ public:
     using Gain = Eigen::Matrix<double, N, M>;
 
     /// Writes f(x, u) and F = df/dx at x. Must not allocate (it runs per sample).
-    using Transition = std::function<void(const State& x, std::span<const double> u, State& next, StateMatrix& F)>;
+    using Transition =
+        std::function<void(const State& x, std::span<const double> u, State& next, StateMatrix& F)>;
     /// Writes h(x) and H = dh/dx at x.
-    using Observation = std::function<void(const State& x, Measurement& predicted, ObservationMatrix& H)>;
+    using Observation =
+        std::function<void(const State& x, Measurement& predicted, ObservationMatrix& H)>;
 
     struct Options {
         int iterations = 1;       ///< 1: EKF; more: iterated EKF
         double tolerance = 1e-10; ///< iterated EKF stops when the step's norm is below this
     };
 
-    ExtendedKalmanFilter(Transition f, Observation h, const StateMatrix& q, const MeasurementMatrix& r,
-                         const State& x0, const StateMatrix& p0, Options options = {})
-        : f_(std::move(f)), h_(std::move(h)), q_(q), r_(r), x_(x0), p_(p0), options_(options) {
-        if (!f_ || !h_) throw ConfigError("the EKF needs both a transition and an observation function");
+    ExtendedKalmanFilter(Transition f, Observation h, const StateMatrix& q,
+                         const MeasurementMatrix& r, const State& x0, const StateMatrix& p0,
+                         Options options = {})
+        : f_(std::move(f))
+        , h_(std::move(h))
+        , q_(q)
+        , r_(r)
+        , x_(x0)
+        , p_(p0)
+        , options_(options) {
+        if (!f_ || !h_)
+            throw ConfigError("the EKF needs both a transition and an observation function");
         require_psd(q, "Q (EKF process noise)");
         require_psd(r, "R (EKF measurement noise)");
         require_psd(p0, "P0 (EKF initial covariance)");
-        if (options.iterations < 1) throw ConfigError("the EKF needs at least one update iteration");
+        if (options.iterations < 1)
+            throw ConfigError("the EKF needs at least one update iteration");
     }
 
     const State& x() const { return x_; }
@@ -101,8 +112,9 @@ public:
             s_ += masked_r_;
             llt_.compute(s_);
             if (llt_.info() != Eigen::Success || !(llt_.matrixLLT().diagonal().minCoeff() > 0.0))
-                throw ProcessingError("sample " + std::to_string(sample) +
-                                      ": the EKF innovation covariance H P H' + R is not positive definite");
+                throw ProcessingError(
+                    "sample " + std::to_string(sample) +
+                    ": the EKF innovation covariance H P H' + R is not positive definite");
             gain_ = llt_.solve(pht_.transpose()).transpose();
             step_ = prior + gain_ * v_ - xi;
             xi += step_;
@@ -121,7 +133,8 @@ public:
         result.nis = v0_.dot(llt_.solve(v0_));
         const double log_det = 2.0 * llt_.matrixLLT().diagonal().array().log().sum();
         result.log_likelihood =
-            -0.5 * (static_cast<double>(result.observed) * std::log(2.0 * std::numbers::pi) + log_det + result.nis);
+            -0.5 * (static_cast<double>(result.observed) * std::log(2.0 * std::numbers::pi) +
+                    log_det + result.nis);
         return result;
     }
 
@@ -148,21 +161,24 @@ private:
 
 /// A Transition from a function generic in its scalar: fn(x, u) -> Eigen::Matrix<S, N, 1>.
 template <int N, class Fn>
-std::function<void(const Eigen::Matrix<double, N, 1>&, std::span<const double>, Eigen::Matrix<double, N, 1>&,
-                   Eigen::Matrix<double, N, N>&)>
+std::function<void(const Eigen::Matrix<double, N, 1>&, std::span<const double>,
+                   Eigen::Matrix<double, N, 1>&, Eigen::Matrix<double, N, N>&)>
 autodiff_transition(Fn fn) {
-    return [fn](const Eigen::Matrix<double, N, 1>& x, std::span<const double> u, Eigen::Matrix<double, N, 1>& next,
-                Eigen::Matrix<double, N, N>& jacobian) {
+    return [fn](const Eigen::Matrix<double, N, 1>& x, std::span<const double> u,
+                Eigen::Matrix<double, N, 1>& next, Eigen::Matrix<double, N, N>& jacobian) {
         autodiff_jacobian<N, N>([&](const auto& ax) { return fn(ax, u); }, x, next, jacobian);
     };
 }
 
 /// An Observation from a function generic in its scalar: fn(x) -> Eigen::Matrix<S, M, 1>.
 template <int N, int M, class Fn>
-std::function<void(const Eigen::Matrix<double, N, 1>&, Eigen::Matrix<double, M, 1>&, Eigen::Matrix<double, M, N>&)>
+std::function<void(const Eigen::Matrix<double, N, 1>&, Eigen::Matrix<double, M, 1>&,
+                   Eigen::Matrix<double, M, N>&)>
 autodiff_observation(Fn fn) {
     return [fn](const Eigen::Matrix<double, N, 1>& x, Eigen::Matrix<double, M, 1>& predicted,
-                Eigen::Matrix<double, M, N>& jacobian) { autodiff_jacobian<N, M>(fn, x, predicted, jacobian); };
+                Eigen::Matrix<double, M, N>& jacobian) {
+        autodiff_jacobian<N, M>(fn, x, predicted, jacobian);
+    };
 }
 
 } // namespace sensorflow::estimation

@@ -2,9 +2,9 @@
 // the stack; Eigen::Dynamic preallocates once). Every temporary is a member, every product is
 // written with noalias() into one, so a step never allocates.
 //
-// Conventions: the state starts as x0|0, P0|0; each sample is predict (x = Phi x, P = Phi P Phi' + Q)
-// then update. The update uses the Joseph form P = (I - K H) P (I - K H)' + K R K', symmetrizes P
-// and solves with the Cholesky factor of S (never an inverse). Missing (NaN) measurement elements
+// Conventions: the state starts as x0|0, P0|0; each sample is predict (x = Phi x, P = Phi P Phi' +
+// Q) then update. The update uses the Joseph form P = (I - K H) P (I - K H)' + K R K', symmetrizes
+// P and solves with the Cholesky factor of S (never an inverse). Missing (NaN) measurement elements
 // are handled without resizing anything: their H row and R row/column are zeroed and R_ii set to 1,
 // which gives exactly the update with the reduced measurement (K's column for them is zero).
 #pragma once
@@ -20,9 +20,10 @@
 namespace sensorflow::estimation {
 
 struct UpdateResult {
-    std::size_t observed = 0;  ///< measurement elements used (0: prediction only)
-    double nis = std::numeric_limits<double>::quiet_NaN();            ///< v' S^-1 v
-    double log_likelihood = 0.0; ///< -0.5 (n log 2 pi + log det S + v' S^-1 v), statsmodels' llf_obs
+    std::size_t observed = 0; ///< measurement elements used (0: prediction only)
+    double nis = std::numeric_limits<double>::quiet_NaN(); ///< v' S^-1 v
+    double log_likelihood =
+        0.0; ///< -0.5 (n log 2 pi + log det S + v' S^-1 v), statsmodels' llf_obs
 };
 
 template <int N>
@@ -35,9 +36,25 @@ public:
     using GainTransposed = Eigen::Matrix<double, Eigen::Dynamic, N>;
 
     KalmanCore(Eigen::Index n, Eigen::Index m)
-        : x_(n), p_(n, n), phi_(n, n), q_(n, n), h_(m, n), r_(m, m), masked_h_(m, n), masked_r_(m, m),
-          v_(m), s_(m, m), pht_(n, m), kt_(m, n), k_(n, m), ikh_(n, n), tmp_(n, n), kr_(n, m),
-          w_(m), xp_(n), llt_(m) {
+        : x_(n)
+        , p_(n, n)
+        , phi_(n, n)
+        , q_(n, n)
+        , h_(m, n)
+        , r_(m, m)
+        , masked_h_(m, n)
+        , masked_r_(m, m)
+        , v_(m)
+        , s_(m, m)
+        , pht_(n, m)
+        , kt_(m, n)
+        , k_(n, m)
+        , ikh_(n, n)
+        , tmp_(n, n)
+        , kr_(n, m)
+        , w_(m)
+        , xp_(n)
+        , llt_(m) {
         x_.setZero();
         p_.setZero();
         phi_.setIdentity();
@@ -96,7 +113,8 @@ public:
         const ObservationMatrix& h = complete ? h_ : masked_h_;
         const Matrix& r = complete ? r_ : masked_r_;
 
-        for (Eigen::Index i = 0; i < m; ++i) v_(i) = std::isnan(z[i]) ? 0.0 : z[i] - h.row(i).dot(x_);
+        for (Eigen::Index i = 0; i < m; ++i)
+            v_(i) = std::isnan(z[i]) ? 0.0 : z[i] - h.row(i).dot(x_);
         pht_.noalias() = p_ * h.transpose();
         s_.noalias() = h * pht_;
         s_ += r;
@@ -122,8 +140,8 @@ public:
         result.nis = v_.dot(w_);
         const double log_det = 2.0 * llt_.matrixLLT().diagonal().array().log().sum();
         result.log_likelihood =
-            -0.5 * (static_cast<double>(result.observed) * std::log(2.0 * std::numbers::pi) + log_det +
-                    result.nis);
+            -0.5 * (static_cast<double>(result.observed) * std::log(2.0 * std::numbers::pi) +
+                    log_det + result.nis);
         return result;
     }
 

@@ -18,8 +18,9 @@
 namespace sensorflow::estimation {
 
 struct FilterOptions {
-    double dt = 1.0; ///< sample period (s) of a regular stream, and of the step into the first sample
-    double t0 = 0.0; ///< time (s) of the first sample of a regular stream
+    double dt =
+        1.0; ///< sample period (s) of a regular stream, and of the step into the first sample
+    double t0 = 0.0;            ///< time (s) of the first sample of a regular stream
     std::optional<Vector> x0{}; ///< overrides the model's initial mean (x0|0)
     std::optional<Matrix> p0{}; ///< overrides the model's initial covariance (P0|0)
     std::size_t cache_size = 4; ///< distinct sample periods kept discretized (irregular streams)
@@ -63,26 +64,36 @@ public:
 
 namespace detail {
 
-inline void require_output_size(std::span<double> s, std::size_t count, std::size_t per, const char* name) {
+inline void require_output_size(std::span<double> s, std::size_t count, std::size_t per,
+                                const char* name) {
     if (!s.empty() && s.size() < count * per)
         throw std::invalid_argument(std::string("filter output '") + name + "' holds " +
-                                    std::to_string(s.size()) + " values, " + std::to_string(count * per) +
-                                    " needed");
+                                    std::to_string(s.size()) + " values, " +
+                                    std::to_string(count * per) + " needed");
 }
 
 template <int N>
 class KalmanFilterImpl final : public Filter {
 public:
     KalmanFilterImpl(const Model& model, const FilterOptions& options)
-        : model_(model), options_(options), cache_(model_, options.cache_size),
-          core_(static_cast<Eigen::Index>(model_.state_size()), static_cast<Eigen::Index>(model_.measurement_size())),
-          signal_h_(static_cast<Eigen::Index>(model_.measurement_size()), static_cast<Eigen::Index>(model_.state_size())),
-          signal_hp_(signal_h_.rows(), signal_h_.cols()) {
+        : model_(model)
+        , options_(options)
+        , cache_(model_, options.cache_size)
+        , core_(static_cast<Eigen::Index>(model_.state_size()),
+                static_cast<Eigen::Index>(model_.measurement_size()))
+        , signal_h_(static_cast<Eigen::Index>(model_.measurement_size()),
+                    static_cast<Eigen::Index>(model_.state_size()))
+        , signal_hp_(signal_h_.rows(), signal_h_.cols()) {
         const auto n = static_cast<Eigen::Index>(model_.state_size());
         x0_ = options.x0 ? *options.x0 : model_.initial_mean();
         p0_ = options.p0 ? *options.p0 : model_.initial_covariance(options.dt);
-        if (x0_.size() != n) throw ConfigError("x0 has " + std::to_string(x0_.size()) + " entries, the model has " + std::to_string(n) + " states", model_.where());
-        if (p0_.rows() != n || p0_.cols() != n) throw ConfigError("P0 must be " + std::to_string(n) + "x" + std::to_string(n), model_.where());
+        if (x0_.size() != n)
+            throw ConfigError("x0 has " + std::to_string(x0_.size()) + " entries, the model has " +
+                                  std::to_string(n) + " states",
+                              model_.where());
+        if (p0_.rows() != n || p0_.cols() != n)
+            throw ConfigError("P0 must be " + std::to_string(n) + "x" + std::to_string(n),
+                              model_.where());
         require_psd(p0_, "P0 (the initial covariance)", model_.where());
         core_.r() = model_.measurement_covariance();
         model_.measurement_matrix(options.t0, core_.h());
@@ -100,7 +111,8 @@ public:
     Vector state() const override { return core_.x(); }
     Matrix covariance() const override { return core_.p(); }
     void set_state(const Vector& x, const Matrix& p) override {
-        if (x.size() != core_.x().size() || p.rows() != core_.p().rows() || p.cols() != core_.p().cols())
+        if (x.size() != core_.x().size() || p.rows() != core_.p().rows() ||
+            p.cols() != core_.p().cols())
             throw std::invalid_argument("set_state: wrong sizes");
         core_.x() = x;
         core_.p() = p;
@@ -115,15 +127,17 @@ public:
     const Model& model() const override { return model_; }
     std::size_t discretizations() const override { return cache_.computations(); }
 
-    void run(std::span<const double> z, const FilterOutputs& out, std::span<const double> timestamps) override {
+    void run(std::span<const double> z, const FilterOutputs& out,
+             std::span<const double> timestamps) override {
         const std::size_t m = measurement_size(), n = state_size();
         if (z.size() % m != 0)
             throw std::invalid_argument("filter input holds " + std::to_string(z.size()) +
-                                        " values, not a multiple of the " + std::to_string(m) + " measurements");
+                                        " values, not a multiple of the " + std::to_string(m) +
+                                        " measurements");
         const std::size_t count = z.size() / m;
         if (!timestamps.empty() && timestamps.size() != count)
-            throw std::invalid_argument("filter got " + std::to_string(timestamps.size()) + " timestamps for " +
-                                        std::to_string(count) + " samples");
+            throw std::invalid_argument("filter got " + std::to_string(timestamps.size()) +
+                                        " timestamps for " + std::to_string(count) + " samples");
         require_output_size(out.state, count, n, "state");
         require_output_size(out.state_std, count, n, "state_std");
         require_output_size(out.covariance, count, n * n, "covariance");
@@ -145,8 +159,9 @@ public:
             if (!timestamps.empty()) {
                 t = timestamps[k];
                 if (!std::isfinite(t) || (have_last_t_ && !(t > last_t_)))
-                    throw DataError("sample " + std::to_string(sample) + ": timestamp " + std::to_string(t) +
-                                    " does not follow " + std::to_string(last_t_) +
+                    throw DataError("sample " + std::to_string(sample) + ": timestamp " +
+                                    std::to_string(t) + " does not follow " +
+                                    std::to_string(last_t_) +
                                     " (timestamps must be finite and increasing)");
                 if (needs_dt) load_transition(have_last_t_ ? t - last_t_ : options_.dt);
                 last_t_ = t;
@@ -158,7 +173,8 @@ public:
             }
             core_.predict();
             if (!out.predicted_state.empty())
-                for (std::size_t i = 0; i < n; ++i) out.predicted_state[k * n + i] = core_.x()(static_cast<Eigen::Index>(i));
+                for (std::size_t i = 0; i < n; ++i)
+                    out.predicted_state[k * n + i] = core_.x()(static_cast<Eigen::Index>(i));
             if (!out.predicted_covariance.empty()) write_matrix(out.predicted_covariance, k);
 
             const UpdateResult r = core_.update(z.data() + k * m, sample);
@@ -173,9 +189,11 @@ public:
             for (std::size_t i = 0; i < m; ++i) {
                 const auto ii = static_cast<Eigen::Index>(i);
                 const bool seen = !std::isnan(z[k * m + i]);
-                if (!out.innovation.empty()) out.innovation[k * m + i] = seen ? core_.innovation()(ii) : nan;
+                if (!out.innovation.empty())
+                    out.innovation[k * m + i] = seen ? core_.innovation()(ii) : nan;
                 if (!out.innovation_variance.empty())
-                    out.innovation_variance[k * m + i] = seen ? core_.innovation_covariance()(ii, ii) : nan;
+                    out.innovation_variance[k * m + i] =
+                        seen ? core_.innovation_covariance()(ii, ii) : nan;
             }
             if (!out.nis.empty()) out.nis[k] = r.nis;
             if (!out.log_likelihood.empty()) out.log_likelihood[k] = r.log_likelihood;
@@ -183,9 +201,11 @@ public:
                 signal_hp_.noalias() = signal_h_ * core_.p();
                 for (std::size_t i = 0; i < m; ++i) {
                     const auto ii = static_cast<Eigen::Index>(i);
-                    if (!out.signal.empty()) out.signal[k * m + i] = signal_h_.row(ii).dot(core_.x());
+                    if (!out.signal.empty())
+                        out.signal[k * m + i] = signal_h_.row(ii).dot(core_.x());
                     if (!out.signal_std.empty())
-                        out.signal_std[k * m + i] = std::sqrt(std::max(0.0, signal_hp_.row(ii).dot(signal_h_.row(ii))));
+                        out.signal_std[k * m + i] =
+                            std::sqrt(std::max(0.0, signal_hp_.row(ii).dot(signal_h_.row(ii))));
                 }
             }
         }

@@ -31,7 +31,8 @@ inline double psd_tolerance(const Matrix& m) {
 
 /// Throws ConfigError unless `m` is square, finite, symmetric and positive semi-definite.
 /// `what` names the matrix in the message ("Q of component 'gm'").
-inline void require_psd(const Matrix& m, const std::string& what, const SourceLocation& where = {}) {
+inline void require_psd(const Matrix& m, const std::string& what,
+                        const SourceLocation& where = {}) {
     if (m.rows() != m.cols())
         throw ConfigError(what + " must be square, it is " + std::to_string(m.rows()) + "x" +
                               std::to_string(m.cols()),
@@ -40,7 +41,8 @@ inline void require_psd(const Matrix& m, const std::string& what, const SourceLo
     if (!m.allFinite()) throw ConfigError(what + " has a non-finite entry", where);
     const double tol = psd_tolerance(m);
     if ((m - m.transpose()).cwiseAbs().maxCoeff() > tol)
-        throw ConfigError(what + " is not symmetric", where, "a covariance must equal its transpose");
+        throw ConfigError(what + " is not symmetric", where,
+                          "a covariance must equal its transpose");
     Eigen::SelfAdjointEigenSolver<Matrix> eig(0.5 * (m + m.transpose()), Eigen::EigenvaluesOnly);
     const double smallest = eig.eigenvalues().minCoeff();
     if (smallest < -tol)
@@ -63,8 +65,8 @@ inline double spectral_radius(const Matrix& phi) {
 }
 
 /// Solves P = Phi P Phi' + Q (the stationary covariance of x_{k+1} = Phi x_k + w_k, cov w = Q).
-/// Uses the Kronecker form (I - Phi (x) Phi) vec(P) = vec(Q): exact, and component blocks are small.
-/// The caller checks stationarity (spectral radius < 1) first.
+/// Uses the Kronecker form (I - Phi (x) Phi) vec(P) = vec(Q): exact, and component blocks are
+/// small. The caller checks stationarity (spectral radius < 1) first.
 inline Matrix solve_discrete_lyapunov(const Matrix& phi, const Matrix& q) {
     const Eigen::Index n = phi.rows();
     Matrix kron(n * n, n * n);

@@ -54,14 +54,16 @@ public:
         std::unique_ptr<Component> c = component.clone();
         if (c->name().empty()) {
             std::string name(c->type());
-            for (int i = 2; find_component(name); ++i) name = std::string(c->type()) + "_" + std::to_string(i);
+            for (int i = 2; find_component(name); ++i)
+                name = std::string(c->type()) + "_" + std::to_string(i);
             c->set_name(name);
         } else if (find_component(c->name())) {
             throw ConfigError("two components are named '" + c->name() + "'", c->where(),
                               "give each component its own name");
         }
         if (c->name().find('.') != std::string::npos)
-            throw ConfigError("component name '" + c->name() + "' must not contain '.'", c->where());
+            throw ConfigError("component name '" + c->name() + "' must not contain '.'",
+                              c->where());
         entries_.push_back({std::move(c), group, state_size_});
         state_size_ += entries_.back().component->state_size();
         rebuild_picks();
@@ -101,13 +103,16 @@ public:
         throw ConfigError("the model has no component named '" + std::string(name) + "'", where,
                           did_you_mean(name, names));
     }
-    StateRange states_of(std::string_view component) const { return states(component_index(component)); }
+    StateRange states_of(std::string_view component) const {
+        return states(component_index(component));
+    }
 
     /// Qualified state names, "component.state" ("ramp.slope").
     std::vector<std::string> state_names() const {
         std::vector<std::string> names;
         for (const Entry& e : entries_)
-            for (const auto& s : e.component->state_names()) names.push_back(e.component->name() + "." + s);
+            for (const auto& s : e.component->state_names())
+                names.push_back(e.component->name() + "." + s);
         return names;
     }
     std::size_t state_index(std::string_view qualified, const SourceLocation& where = {}) const {
@@ -165,7 +170,9 @@ public:
             if (v == 0.0) continue;
             for (Eigen::Index i = 0; i < m; ++i)
                 for (Eigen::Index j = 0; j < m; ++j)
-                    if (picks_[static_cast<std::size_t>(i)][c] && picks_[static_cast<std::size_t>(j)][c]) r(i, j) += v;
+                    if (picks_[static_cast<std::size_t>(i)][c] &&
+                        picks_[static_cast<std::size_t>(j)][c])
+                        r(i, j) += v;
         }
         return r;
     }
@@ -174,19 +181,24 @@ public:
         Vector x = Vector::Zero(static_cast<Eigen::Index>(state_size_));
         for (const Entry& e : entries_)
             if (e.component->state_size() > 0)
-                x.segment(static_cast<Eigen::Index>(e.offset), static_cast<Eigen::Index>(e.component->state_size())) =
+                x.segment(static_cast<Eigen::Index>(e.offset),
+                          static_cast<Eigen::Index>(e.component->state_size())) =
                     e.component->initial_mean();
         return x;
     }
     /// Block-diagonal P0; stationary components get their stationary covariance at period dt.
     Matrix initial_covariance(double dt) const {
+        return initial_covariance(dt, default_initial_variance_);
+    }
+    /// The same with another variance for the non-stationary states that do not state one.
+    Matrix initial_covariance(double dt, double default_variance) const {
         const auto n = static_cast<Eigen::Index>(state_size_);
         Matrix p = Matrix::Zero(n, n);
         for (const Entry& e : entries_) {
             const auto k = static_cast<Eigen::Index>(e.component->state_size());
             if (k == 0) continue;
             const auto o = static_cast<Eigen::Index>(e.offset);
-            p.block(o, o, k, k) = e.component->initial_covariance(dt, default_initial_variance_);
+            p.block(o, o, k, k) = e.component->initial_covariance(dt, default_variance);
         }
         return p;
     }
@@ -202,7 +214,9 @@ public:
     /// positive semi-definite (each named in the message, at the offending component).
     void validate(double dt) const {
         if (!(dt > 0.0) || !std::isfinite(dt))
-            throw ConfigError("the sample period must be a finite number > 0 (got " + std::to_string(dt) + ")", where_);
+            throw ConfigError("the sample period must be a finite number > 0 (got " +
+                                  std::to_string(dt) + ")",
+                              where_);
         if (state_size_ == 0)
             throw ConfigError("the model has no state: add a signal or noise component with states "
                               "(white noise alone has none)",
@@ -213,10 +227,11 @@ public:
             if (k > 0) {
                 Matrix phi(k, k), q(k, k);
                 e.component->transition(dt, phi, q);
-                if (!phi.allFinite()) throw ConfigError("Phi of " + who + " is not finite", e.component->where());
+                if (!phi.allFinite())
+                    throw ConfigError("Phi of " + who + " is not finite", e.component->where());
                 require_psd(q, "Q of " + who, e.component->where());
-                require_psd(e.component->initial_covariance(dt, default_initial_variance_), "P0 of " + who,
-                            e.component->where());
+                require_psd(e.component->initial_covariance(dt, default_initial_variance_),
+                            "P0 of " + who, e.component->where());
             }
         }
         require_psd(measurement_covariance(), "R (the sum of the white-noise components)", where_);
@@ -240,8 +255,9 @@ private:
             if (n == 0 || (only && e.group != *only)) continue;
             for (std::size_t i = 0; i < picks_.size(); ++i)
                 if (picks_[i][c])
-                    e.component->output_row(
-                        t, h.row(static_cast<Eigen::Index>(i)).segment(static_cast<Eigen::Index>(e.offset), n));
+                    e.component->output_row(t,
+                                            h.row(static_cast<Eigen::Index>(i))
+                                                .segment(static_cast<Eigen::Index>(e.offset), n));
         }
     }
 

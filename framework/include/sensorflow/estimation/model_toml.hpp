@@ -40,8 +40,11 @@ namespace detail {
 class ComponentReader {
 public:
     ComponentReader(const Value& table, std::string type, std::vector<std::string> allowed)
-        : table_(table), type_(std::move(type)), allowed_(std::move(allowed)) {
-        for (const char* common : {"type", "name", "initial", "initial_variance", "initial_covariance"})
+        : table_(table)
+        , type_(std::move(type))
+        , allowed_(std::move(allowed)) {
+        for (const char* common :
+             {"type", "name", "initial", "initial_variance", "initial_covariance"})
             allowed_.emplace_back(common);
         for (const auto& [key, value] : table.as_table())
             if (std::find(allowed_.begin(), allowed_.end(), key) == allowed_.end())
@@ -52,23 +55,26 @@ public:
     bool has(std::string_view key) const { return find(key) != nullptr; }
     const Value& at(std::string_view key) const {
         if (const Value* v = find(key)) return *v;
-        throw ConfigError("a " + type_ + " component needs '" + std::string(key) + "'", table_.where(),
-                          "add " + std::string(key) + " = ... to it");
+        throw ConfigError("a " + type_ + " component needs '" + std::string(key) + "'",
+                          table_.where(), "add " + std::string(key) + " = ... to it");
     }
     double real(std::string_view key) const { return at(key).as_real(); }
     /// A real that must satisfy `ok`, else ConfigError at the value saying `requirement`.
     double checked(std::string_view key, bool (*ok)(double), const char* requirement) const {
         const double v = real(key);
         if (!std::isfinite(v) || !ok(v))
-            throw ConfigError(std::string(key) + " must be " + requirement + " (got " + at(key).to_toml() + ")",
+            throw ConfigError(std::string(key) + " must be " + requirement + " (got " +
+                                  at(key).to_toml() + ")",
                               at(key).where());
         return v;
     }
     double positive(std::string_view key) const {
-        return checked(key, [](double v) { return v > 0.0; }, "> 0");
+        return checked(
+            key, [](double v) { return v > 0.0; }, "> 0");
     }
     double non_negative(std::string_view key) const {
-        return checked(key, [](double v) { return v >= 0.0; }, ">= 0");
+        return checked(
+            key, [](double v) { return v >= 0.0; }, ">= 0");
     }
     /// Exactly one of the alternatives must be present; returns its index.
     std::size_t one_of(std::initializer_list<const char*> keys) const {
@@ -78,7 +84,8 @@ public:
             all += std::string(all.empty() ? "" : " or ") + k;
             if (has(k)) {
                 if (found != keys.size())
-                    throw ConfigError("a " + type_ + " component takes " + all + ", not several", at(k).where());
+                    throw ConfigError("a " + type_ + " component takes " + all + ", not several",
+                                      at(k).where());
                 found = index;
             }
             ++index;
@@ -121,7 +128,8 @@ inline void read_initial(const ComponentReader& r, Component& c) {
     if (r.has("initial_variance")) init.variance = r.non_negative("initial_variance");
     if (const Value* v = r.find("initial_covariance")) init.covariance = matrix_from(*v);
     r.forbid_with("initial_variance", "initial_covariance");
-    const Value* where = r.find("initial_covariance") ? r.find("initial_covariance") : r.find("initial");
+    const Value* where =
+        r.find("initial_covariance") ? r.find("initial_covariance") : r.find("initial");
     try {
         c.set_initial(std::move(init));
     } catch (const ConfigError& e) {
@@ -148,7 +156,8 @@ inline const std::vector<ComponentType>& component_types() {
          [](const Value& t) {
              ComponentReader r(t, "white", {"variance", "sigma"});
              const bool by_sigma = r.one_of({"variance", "sigma"}) == 1;
-             const double v = by_sigma ? std::pow(r.non_negative("sigma"), 2) : r.non_negative("variance");
+             const double v =
+                 by_sigma ? std::pow(r.non_negative("sigma"), 2) : r.non_negative("variance");
              if (r.has("initial") || r.has("initial_variance") || r.has("initial_covariance"))
                  throw ConfigError("white noise has no state, so no initial value", t.where());
              return boxed(WhiteNoise(v));
@@ -163,26 +172,29 @@ inline const std::vector<ComponentType>& component_types() {
         {"random_walk",
          [](const Value& t) {
              ComponentReader r(t, "random_walk", {"variance_per_step", "q"});
-             std::unique_ptr<Component> c = r.one_of({"variance_per_step", "q"}) == 0
-                                                ? boxed(RandomWalk::per_step(r.non_negative("variance_per_step")))
-                                                : boxed(RandomWalk::density(r.non_negative("q")));
+             std::unique_ptr<Component> c =
+                 r.one_of({"variance_per_step", "q"}) == 0
+                     ? boxed(RandomWalk::per_step(r.non_negative("variance_per_step")))
+                     : boxed(RandomWalk::density(r.non_negative("q")));
              read_initial(r, *c);
              return c;
          }},
         {"integrated_random_walk",
          [](const Value& t) {
              ComponentReader r(t, "integrated_random_walk", {"sigma", "q"});
-             std::unique_ptr<Component> c = r.one_of({"sigma", "q"}) == 0
-                                                ? boxed(IntegratedRandomWalk::paper(r.non_negative("sigma")))
-                                                : boxed(IntegratedRandomWalk::continuous(r.non_negative("q")));
+             std::unique_ptr<Component> c =
+                 r.one_of({"sigma", "q"}) == 0
+                     ? boxed(IntegratedRandomWalk::paper(r.non_negative("sigma")))
+                     : boxed(IntegratedRandomWalk::continuous(r.non_negative("q")));
              read_initial(r, *c);
              return c;
          }},
         {"ramp",
          [](const Value& t) {
              ComponentReader r(t, "ramp", {"q", "per_sample"});
-             auto c = boxed(PolynomialTrend::ramp(r.has("q") ? r.non_negative("q") : 0.0,
-                                                  r.has("per_sample") && r.at("per_sample").as_bool()));
+             auto c =
+                 boxed(PolynomialTrend::ramp(r.has("q") ? r.non_negative("q") : 0.0,
+                                             r.has("per_sample") && r.at("per_sample").as_bool()));
              read_initial(r, *c);
              return c;
          }},
@@ -193,7 +205,8 @@ inline const std::vector<ComponentType>& component_types() {
              if (order < 0 || order > 8)
                  throw ConfigError("order must be within 0..8 (got " + std::to_string(order) + ")",
                                    r.at("order").where());
-             auto c = boxed(PolynomialTrend(static_cast<int>(order), r.has("q") ? r.non_negative("q") : 0.0,
+             auto c = boxed(PolynomialTrend(static_cast<int>(order),
+                                            r.has("q") ? r.non_negative("q") : 0.0,
                                             r.has("per_sample") && r.at("per_sample").as_bool()));
              read_initial(r, *c);
              return c;
@@ -204,8 +217,9 @@ inline const std::vector<ComponentType>& component_types() {
              std::unique_ptr<Component> c;
              if (r.one_of({"alpha", "tau_s"}) == 0) {
                  r.forbid_with("sigma", "alpha");
-                 c = boxed(GaussMarkov::paper(r.positive("alpha"),
-                                              r.has("w_variance") ? r.non_negative("w_variance") : 1.0));
+                 c = boxed(
+                     GaussMarkov::paper(r.positive("alpha"),
+                                        r.has("w_variance") ? r.non_negative("w_variance") : 1.0));
              } else {
                  r.forbid_with("w_variance", "tau_s");
                  c = boxed(GaussMarkov::physical(r.positive("tau_s"), r.non_negative("sigma")));
@@ -215,23 +229,27 @@ inline const std::vector<ComponentType>& component_types() {
          }},
         {"arma",
          [](const Value& t) {
-             ComponentReader r(t, "arma", {"ar", "ma", "poles", "zeros", "phi", "g", "variance", "sigma"});
+             ComponentReader r(t, "arma",
+                               {"ar", "ma", "poles", "zeros", "phi", "g", "variance", "sigma"});
              const bool by_sigma = r.one_of({"variance", "sigma"}) == 1;
-             const double var = by_sigma ? std::pow(r.non_negative("sigma"), 2) : r.non_negative("variance");
+             const double var =
+                 by_sigma ? std::pow(r.non_negative("sigma"), 2) : r.non_negative("variance");
              std::unique_ptr<Component> c;
              const std::size_t form = r.one_of({"ar", "poles", "phi"});
              try {
                  if (form == 0) {
                      r.forbid_with("zeros", "ar");
                      r.forbid_with("g", "ar");
-                     c = boxed(Arma::from_coefficients(r.at("ar").as_reals(),
-                                                       r.has("ma") ? r.at("ma").as_reals() : std::vector<double>{}, var));
+                     c = boxed(Arma::from_coefficients(
+                         r.at("ar").as_reals(),
+                         r.has("ma") ? r.at("ma").as_reals() : std::vector<double>{}, var));
                  } else if (form == 1) {
                      r.forbid_with("ma", "poles");
                      r.forbid_with("g", "poles");
                      c = boxed(Arma::from_poles_zeros(complex_list(r.at("poles")),
-                                                      r.has("zeros") ? complex_list(r.at("zeros"))
-                                                                     : std::vector<std::complex<double>>{},
+                                                      r.has("zeros")
+                                                          ? complex_list(r.at("zeros"))
+                                                          : std::vector<std::complex<double>>{},
                                                       var));
                  } else {
                      r.forbid_with("ma", "phi");
@@ -248,7 +266,8 @@ inline const std::vector<ComponentType>& component_types() {
          }},
         {"sinusoid",
          [](const Value& t) {
-             ComponentReader r(t, "sinusoid", {"frequency_hz", "phase_rad", "variance_per_step", "q"});
+             ComponentReader r(t, "sinusoid",
+                               {"frequency_hz", "phase_rad", "variance_per_step", "q"});
              r.forbid_with("variance_per_step", "q");
              Sinusoid::AmplitudeNoise noise;
              if (r.has("q")) noise = {r.non_negative("q"), true};
@@ -274,8 +293,9 @@ inline const std::vector<ComponentType>& component_types() {
                  const std::string what = e.what();
                  const char* key = what.find("raw q") != std::string::npos   ? "q"
                                    : what.find("raw h") != std::string::npos ? "h"
-                                   : what.find("states") != std::string::npos && r.has("states") ? "states"
-                                                                                           : "phi";
+                                   : what.find("states") != std::string::npos && r.has("states")
+                                       ? "states"
+                                       : "phi";
                  throw ConfigError(what, r.at(key).where(), e.hint());
              }
              read_initial(r, *c);
@@ -285,11 +305,13 @@ inline const std::vector<ComponentType>& component_types() {
          [](const Value& t) {
              ComponentReader r(t, "continuous", {"f", "l", "qc", "h", "stationary"});
              const Matrix f = matrix_from(r.at("f"));
-             const Matrix l = r.has("l") ? matrix_from(r.at("l")) : Matrix::Identity(f.rows(), f.rows());
+             const Matrix l =
+                 r.has("l") ? matrix_from(r.at("l")) : Matrix::Identity(f.rows(), f.rows());
              std::unique_ptr<Component> c;
              try {
-                 c = boxed(ContinuousStateSpace(f, l, matrix_from(r.at("qc")), vector_from(r.at("h")).transpose(),
-                                                r.has("stationary") && r.at("stationary").as_bool()));
+                 c = boxed(ContinuousStateSpace(
+                     f, l, matrix_from(r.at("qc")), vector_from(r.at("h")).transpose(),
+                     r.has("stationary") && r.at("stationary").as_bool()));
              } catch (const ConfigError& e) {
                  if (e.where().known()) throw;
                  throw ConfigError(e.what(), t.where(), e.hint());
@@ -313,9 +335,10 @@ inline std::vector<std::string> component_type_names() {
 /// One component from its table ({ type = "...", name = "...", ... }).
 inline std::unique_ptr<Component> component_from_value(const Value& table) {
     if (!table.is_table())
-        throw ConfigError("a model component is a table like { type = \"white\", variance = 0.01 }, found " +
-                              std::string(Value::kind_name(table.kind())),
-                          table.where());
+        throw ConfigError(
+            "a model component is a table like { type = \"white\", variance = 0.01 }, found " +
+                std::string(Value::kind_name(table.kind())),
+            table.where());
     const std::string& type = table.at("type").as_string();
     for (const auto& t : detail::component_types()) {
         if (type != t.type) continue;
@@ -327,7 +350,8 @@ inline std::unique_ptr<Component> component_from_value(const Value& table) {
             throw ConfigError(e.what(), table.where(), e.hint());
         }
         if (const Value* name = table.find("name")) {
-            if (name->as_string().empty()) throw ConfigError("a component name must not be empty", name->where());
+            if (name->as_string().empty())
+                throw ConfigError("a component name must not be empty", name->where());
             c->set_name(name->as_string());
         }
         c->set_where(table.where());
@@ -339,21 +363,25 @@ inline std::unique_ptr<Component> component_from_value(const Value& table) {
 
 /// A Model from a model table (keys: signal, noise, channels, default_initial_variance).
 inline Model model_from_value(const Value& table) {
-    static const std::vector<std::string> keys = {"signal", "noise", "channels", "default_initial_variance"};
+    static const std::vector<std::string> keys = {"signal", "noise", "channels",
+                                                  "default_initial_variance"};
     Model model;
     model.set_where(table.where());
     for (const auto& [key, value] : table.as_table())
         if (std::find(keys.begin(), keys.end(), key) == keys.end())
-            throw ConfigError("unknown model key '" + key + "'", value.where(), did_you_mean(key, keys));
+            throw ConfigError("unknown model key '" + key + "'", value.where(),
+                              did_you_mean(key, keys));
     if (const Value* v = table.find("default_initial_variance")) {
         const double d = v->as_real();
         if (!(d >= 0.0) || !std::isfinite(d))
             throw ConfigError("default_initial_variance must be a finite number >= 0", v->where());
         model.set_default_initial_variance(d);
     }
-    for (const auto& [key, group] : {std::pair{"signal", Group::signal}, std::pair{"noise", Group::noise}})
+    for (const auto& [key, group] :
+         {std::pair{"signal", Group::signal}, std::pair{"noise", Group::noise}})
         if (const Value* list = table.find(key))
-            for (const Value& item : list->as_array()) model.add(*component_from_value(item), group);
+            for (const Value& item : list->as_array())
+                model.add(*component_from_value(item), group);
     if (model.component_count() == 0)
         throw ConfigError("the model has no component", table.where(),
                           "add signal = [ ... ] and/or noise = [ ... ]");
@@ -373,7 +401,8 @@ inline Model model_from_value(const Value& table) {
             }
             channels.push_back(std::move(c));
         }
-        if (channels.empty()) throw ConfigError("channels must list at least one channel", list->where());
+        if (channels.empty())
+            throw ConfigError("channels must list at least one channel", list->where());
         model.set_channels(std::move(channels));
     }
     return model;
@@ -383,7 +412,8 @@ inline Model model_from_value(const Value& table) {
 inline Value to_value(const Model& model) {
     Value::Table t;
     t.emplace_back("default_initial_variance", Value(model.default_initial_variance()));
-    for (const auto& [key, group] : {std::pair{"signal", Group::signal}, std::pair{"noise", Group::noise}}) {
+    for (const auto& [key, group] :
+         {std::pair{"signal", Group::signal}, std::pair{"noise", Group::noise}}) {
         Value::Array list;
         for (std::size_t i = 0; i < model.component_count(); ++i)
             if (model.group(i) == group) list.emplace_back(model.component(i).parameters());
@@ -394,7 +424,8 @@ inline Value to_value(const Model& model) {
         for (const Channel& c : model.channels()) {
             Value::Array names;
             for (const auto& n : c.components) names.emplace_back(n);
-            list.emplace_back(Value::Table{{"name", Value(c.name)}, {"components", Value(std::move(names))}});
+            list.emplace_back(
+                Value::Table{{"name", Value(c.name)}, {"components", Value(std::move(names))}});
         }
         t.emplace_back("channels", Value(std::move(list)));
     }
@@ -404,7 +435,8 @@ inline Value to_value(const Model& model) {
 /// The model as TOML key/value lines (one component per line), to put under a block's table.
 inline std::string to_toml(const Model& model) {
     std::string out;
-    for (const auto& [key, value] : to_value(model).as_table()) {
+    const Value table = to_value(model); // named: the loop must not iterate a dead temporary
+    for (const auto& [key, value] : table.as_table()) {
         if (!value.is_array()) {
             out += key + " = " + value.to_toml() + "\n";
             continue;

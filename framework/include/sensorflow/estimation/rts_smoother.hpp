@@ -22,16 +22,20 @@
 namespace sensorflow::estimation {
 
 struct SmootherOptions {
-    std::filesystem::path scratch_folder{}; ///< where the scratch files go (empty: system temp folder)
-    std::size_t block_samples = 4096;     ///< records held in memory at a time
+    std::filesystem::path
+        scratch_folder{};             ///< where the scratch files go (empty: system temp folder)
+    std::size_t block_samples = 4096; ///< records held in memory at a time
 };
 
 class RtsSmoother {
 public:
-    RtsSmoother(const Model& model, const FilterOptions& filter_options = {}, SmootherOptions options = {})
-        : filter_(make_filter(model, filter_options)), filter_options_(filter_options),
-          options_(std::move(options)), n_(model.state_size()),
-          forward_(options_.scratch_folder, 1 + 2 * n_ + 2 * n_ * n_) {
+    RtsSmoother(const Model& model, const FilterOptions& filter_options = {},
+                SmootherOptions options = {})
+        : filter_(make_filter(model, filter_options))
+        , filter_options_(filter_options)
+        , options_(std::move(options))
+        , n_(model.state_size())
+        , forward_(options_.scratch_folder, 1 + 2 * n_ + 2 * n_ * n_) {
         if (options_.block_samples == 0) throw ConfigError("the smoother's block size must be > 0");
         const std::size_t b = options_.block_samples;
         filtered_x_.resize(b * n_);
@@ -43,13 +47,14 @@ public:
 
     /// Forward pass over the next samples (as Filter::run); `filtered` receives the filter's
     /// outputs if the caller wants them too.
-    void push(std::span<const double> z, std::span<const double> timestamps = {}, const FilterOutputs& filtered = {}) {
+    void push(std::span<const double> z, std::span<const double> timestamps = {},
+              const FilterOutputs& filtered = {}) {
         if (smoothed_) throw std::logic_error("RtsSmoother::push after smooth()");
         const std::size_t m = filter_->measurement_size();
         const std::size_t count = z.size() / m;
         if (!timestamps.empty() && timestamps.size() != count)
-            throw std::invalid_argument("smoother got " + std::to_string(timestamps.size()) + " timestamps for " +
-                                        std::to_string(count) + " samples");
+            throw std::invalid_argument("smoother got " + std::to_string(timestamps.size()) +
+                                        " timestamps for " + std::to_string(count) + " samples");
         for (std::size_t first = 0; first < count; first += options_.block_samples) {
             const std::size_t c = std::min(options_.block_samples, count - first);
             FilterOutputs out = slice(filtered, first, c);
@@ -64,7 +69,9 @@ public:
             for (std::size_t k = 0; k < c; ++k) {
                 double* r = records_.data() + k * rec;
                 const std::size_t sample = forward_.size() + k;
-                *r++ = ts.empty() ? filter_options_.t0 + static_cast<double>(sample) * filter_options_.dt : ts[k];
+                *r++ = ts.empty()
+                           ? filter_options_.t0 + static_cast<double>(sample) * filter_options_.dt
+                           : ts[k];
                 r = std::copy_n(filtered_x_.data() + k * n_, n_, r);
                 r = std::copy_n(filtered_p_.data() + k * n_ * n_, n_ * n_, r);
                 r = std::copy_n(predicted_x_.data() + k * n_, n_, r);
@@ -84,7 +91,8 @@ public:
         const auto n = static_cast<Eigen::Index>(n_);
         DiscretizationCache cache(filter_->model(), filter_options_.cache_size);
         Vector xs(n), xs_next(n), xp_next(n), xf(n), dx(n);
-        Matrix ps(n, n), ps_next(n, n), pp_next(n, n), pf(n, n), gain(n, n), gain_t(n, n), tmp(n, n), dp(n, n);
+        Matrix ps(n, n), ps_next(n, n), pp_next(n, n), pf(n, n), gain(n, n), gain_t(n, n),
+            tmp(n, n), dp(n, n);
         Eigen::LDLT<Matrix> ldlt(n);
         double t_next = 0.0;
         const std::size_t rec = forward_.record_doubles(), out_rec = n_ + n_ * n_;
@@ -149,14 +157,16 @@ public:
             for (std::size_t k = 0; k < c; ++k) {
                 const double* r = buffer.data() + k * rec;
                 std::copy_n(r, n_, mean.data() + (done + k) * n_);
-                if (!covariance.empty()) std::copy_n(r + n_, n_ * n_, covariance.data() + (done + k) * n_ * n_);
+                if (!covariance.empty())
+                    std::copy_n(r + n_, n_ * n_, covariance.data() + (done + k) * n_ * n_);
             }
             done += c;
         }
     }
 
 private:
-    static std::span<double> part(std::span<double> s, std::size_t first, std::size_t count, std::size_t per) {
+    static std::span<double> part(std::span<double> s, std::size_t first, std::size_t count,
+                                  std::size_t per) {
         return s.empty() ? s : s.subspan(first * per, count * per);
     }
     FilterOutputs slice(const FilterOutputs& o, std::size_t first, std::size_t c) const {
@@ -171,7 +181,8 @@ private:
         s.signal_std = part(o.signal_std, first, c, m);
         return s;
     }
-    void copy_back(const FilterOutputs& dst, const FilterOutputs& src, std::size_t first, std::size_t c) const {
+    void copy_back(const FilterOutputs& dst, const FilterOutputs& src, std::size_t first,
+                   std::size_t c) const {
         auto copy = [&](std::span<double> to, std::span<const double> from, std::size_t per) {
             if (!to.empty()) std::copy_n(from.data(), c * per, to.data() + first * per);
         };

@@ -3,8 +3,8 @@
 //
 // Start: components that are stationary, or that state an initial variance/covariance, start from
 // N(initial mean, that covariance); the others (ramps, random walks without one) start exactly at
-// their initial mean (the filter's large default P0 expresses ignorance, not a spread to draw from).
-// Each sample: x_k = Phi x_{k-1} + w_k, z_k = H(t_k) x_k + v_k, as the filter assumes.
+// their initial mean (the filter's large default P0 expresses ignorance, not a spread to draw
+// from). Each sample: x_k = Phi x_{k-1} + w_k, z_k = H(t_k) x_k + v_k, as the filter assumes.
 #pragma once
 
 #include "sensorflow/estimation/model.hpp"
@@ -18,7 +18,10 @@ namespace sensorflow::estimation {
 class Simulator {
 public:
     Simulator(const Model& model, double dt, std::uint64_t seed, double t0 = 0.0)
-        : model_(model), dt_(dt), t0_(t0), rng_(seed) {
+        : model_(model)
+        , dt_(dt)
+        , t0_(t0)
+        , rng_(seed) {
         model_.validate(dt);
         const auto n = static_cast<Eigen::Index>(model_.state_size());
         const auto m = static_cast<Eigen::Index>(model_.measurement_size());
@@ -43,7 +46,8 @@ public:
     /// and the true signal (m per sample: H_signal x).
     void run(std::span<double> z, std::span<double> states = {}, std::span<double> signal = {}) {
         const std::size_t m = model_.measurement_size(), n = model_.state_size();
-        if (z.size() % m != 0) throw std::invalid_argument("simulator output is not a multiple of m");
+        if (z.size() % m != 0)
+            throw std::invalid_argument("simulator output is not a multiple of m");
         const std::size_t count = z.size() / m;
         if (!states.empty() && states.size() < count * n)
             throw std::invalid_argument("simulator state output too small");
@@ -67,7 +71,8 @@ public:
                 if (!signal.empty()) signal[k * m + i] = signal_h_.row(ii).dot(x_);
             }
             if (!states.empty())
-                for (std::size_t i = 0; i < n; ++i) states[k * n + i] = x_(static_cast<Eigen::Index>(i));
+                for (std::size_t i = 0; i < n; ++i)
+                    states[k * n + i] = x_(static_cast<Eigen::Index>(i));
             ++sample_;
         }
     }

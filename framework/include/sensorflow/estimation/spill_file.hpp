@@ -17,16 +17,20 @@ namespace sensorflow::estimation {
 
 class SpillFile {
 public:
-    SpillFile(const std::filesystem::path& folder, std::size_t record_doubles) : record_(record_doubles) {
+    SpillFile(const std::filesystem::path& folder, std::size_t record_doubles)
+        : record_(record_doubles) {
         if (folder.empty()) {
             file_ = std::tmpfile();
-            if (!file_) throw ConfigError(std::string("cannot create a temporary file: ") + std::strerror(errno));
+            if (!file_)
+                throw ConfigError(std::string("cannot create a temporary file: ") +
+                                  std::strerror(errno));
             return;
         }
         std::string name = (folder / "sensorflow-spill-XXXXXX").string();
         const int fd = ::mkstemp(name.data());
         if (fd < 0)
-            throw ConfigError("cannot create a scratch file in '" + folder.string() + "': " + std::strerror(errno),
+            throw ConfigError("cannot create a scratch file in '" + folder.string() +
+                                  "': " + std::strerror(errno),
                               {}, "set the scratch folder to an existing, writable folder");
         ::unlink(name.c_str());
         file_ = ::fdopen(fd, "w+b");
@@ -48,7 +52,8 @@ public:
     void write(std::size_t first, std::size_t count, const double* records) {
         seek(first);
         if (std::fwrite(records, sizeof(double) * record_, count, file_) != count)
-            throw ProcessingError("cannot write the scratch file (disk full?): " + std::string(std::strerror(errno)));
+            throw ProcessingError("cannot write the scratch file (disk full?): " +
+                                  std::string(std::strerror(errno)));
         size_ = std::max(size_, first + count);
     }
     void append(std::size_t count, const double* records) { write(size_, count, records); }
@@ -56,14 +61,16 @@ public:
         if (first + count > size_) throw ProcessingError("scratch file read past its end");
         seek(first);
         if (std::fread(records, sizeof(double) * record_, count, file_) != count)
-            throw ProcessingError("cannot read the scratch file back: " + std::string(std::strerror(errno)));
+            throw ProcessingError("cannot read the scratch file back: " +
+                                  std::string(std::strerror(errno)));
     }
 
 private:
     void seek(std::size_t record) {
         const auto offset = static_cast<off_t>(record * record_ * sizeof(double));
         if (::fseeko(file_, offset, SEEK_SET) != 0)
-            throw ProcessingError("cannot seek in the scratch file: " + std::string(std::strerror(errno)));
+            throw ProcessingError("cannot seek in the scratch file: " +
+                                  std::string(std::strerror(errno)));
     }
     std::FILE* file_ = nullptr;
     std::size_t record_;

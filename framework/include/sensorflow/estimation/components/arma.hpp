@@ -18,7 +18,9 @@ namespace sensorflow::estimation {
 class Arma : public ComponentBase<Arma> {
 public:
     Arma(Matrix phi, Vector g, double variance)
-        : phi_(std::move(phi)), g_(std::move(g)), variance_(variance) {
+        : phi_(std::move(phi))
+        , g_(std::move(g))
+        , variance_(variance) {
         if (phi_.rows() == 0 || phi_.rows() != phi_.cols())
             throw ConfigError("ARMA phi must be a non-empty square matrix, it is " +
                               std::to_string(phi_.rows()) + "x" + std::to_string(phi_.cols()));
@@ -63,7 +65,8 @@ public:
     std::size_t state_size() const override { return static_cast<std::size_t>(phi_.rows()); }
     std::vector<std::string> state_names() const override {
         std::vector<std::string> names;
-        for (Eigen::Index i = 0; i < phi_.rows(); ++i) names.push_back(std::string("x").append(std::to_string(i + 1)));
+        for (Eigen::Index i = 0; i < phi_.rows(); ++i)
+            names.push_back(std::string("x").append(std::to_string(i + 1)));
         return names;
     }
     void transition(double, MatrixRef phi, MatrixRef q) const override {
@@ -86,8 +89,10 @@ public:
         auto complexes = [](const std::vector<std::complex<double>>& xs) {
             Value::Array a;
             for (const auto& x : xs) {
-                if (x.imag() == 0.0) a.emplace_back(x.real());
-                else a.emplace_back(Value::Array{Value(x.real()), Value(x.imag())});
+                if (x.imag() == 0.0)
+                    a.emplace_back(x.real());
+                else
+                    a.emplace_back(Value::Array{Value(x.real()), Value(x.imag())});
             }
             return Value(std::move(a));
         };

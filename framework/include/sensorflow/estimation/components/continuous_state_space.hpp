@@ -1,5 +1,6 @@
 // A continuous-time linear model dx = F x dt + L dbeta (E[dbeta dbeta'] = Qc dt), output h x,
-// discretized exactly for each sample period by Van Loan's method. For models without a closed form.
+// discretized exactly for each sample period by Van Loan's method. For models without a closed
+// form.
 #pragma once
 
 #include "sensorflow/estimation/component.hpp"
@@ -10,8 +11,11 @@ namespace sensorflow::estimation {
 class ContinuousStateSpace : public ComponentBase<ContinuousStateSpace> {
 public:
     ContinuousStateSpace(Matrix f, Matrix l, Matrix qc, RowVector h, bool stationary = false)
-        : f_(std::move(f)), l_(std::move(l)), qc_(std::move(qc)), h_(std::move(h)),
-          stationary_(stationary) {
+        : f_(std::move(f))
+        , l_(std::move(l))
+        , qc_(std::move(qc))
+        , h_(std::move(h))
+        , stationary_(stationary) {
         const auto n = f_.rows();
         if (n == 0 || f_.cols() != n)
             throw ConfigError("continuous f must be a non-empty square matrix, it is " +
@@ -32,7 +36,8 @@ public:
     std::size_t state_size() const override { return static_cast<std::size_t>(f_.rows()); }
     std::vector<std::string> state_names() const override {
         std::vector<std::string> names;
-        for (Eigen::Index i = 0; i < f_.rows(); ++i) names.push_back(std::string("x").append(std::to_string(i + 1)));
+        for (Eigen::Index i = 0; i < f_.rows(); ++i)
+            names.push_back(std::string("x").append(std::to_string(i + 1)));
         return names;
     }
     void transition(double dt, MatrixRef phi, MatrixRef q) const override {

@@ -64,7 +64,10 @@ public:
     }
 
 private:
-    GaussMarkov(double a, double b, bool paper) : a_(a), b_(b), paper_(paper) {}
+    GaussMarkov(double a, double b, bool paper)
+        : a_(a)
+        , b_(b)
+        , paper_(paper) {}
     double a_; ///< alpha (paper) or tau_s (physical)
     double b_; ///< w_variance (paper) or sigma (physical)
     bool paper_;

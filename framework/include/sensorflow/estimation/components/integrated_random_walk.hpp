@@ -46,7 +46,8 @@ public:
 
 private:
     IntegratedRandomWalk(double strength, bool continuous)
-        : strength_(strength), continuous_(continuous) {
+        : strength_(strength)
+        , continuous_(continuous) {
         if (!(strength >= 0.0) || !std::isfinite(strength))
             throw ConfigError("integrated random walk noise must be a finite number >= 0");
     }

@@ -12,7 +12,9 @@ namespace sensorflow::estimation {
 class PolynomialTrend : public ComponentBase<PolynomialTrend> {
 public:
     explicit PolynomialTrend(int order, double q = 0.0, bool per_sample = false)
-        : order_(order), q_(q), per_sample_(per_sample) {
+        : order_(order)
+        , q_(q)
+        , per_sample_(per_sample) {
         if (order < 0 || order > 8) throw ConfigError("polynomial order must be within 0..8");
         if (!(q >= 0.0) || !std::isfinite(q))
             throw ConfigError("polynomial trend noise density q must be a finite number >= 0");
@@ -31,7 +33,8 @@ public:
         static const char* const known[] = {"value", "slope", "curvature"};
         std::vector<std::string> names;
         for (int i = 0; i <= order_; ++i)
-            names.push_back(i < 3 ? std::string(known[i]) : std::string("derivative").append(std::to_string(i)));
+            names.push_back(i < 3 ? std::string(known[i])
+                                  : std::string("derivative").append(std::to_string(i)));
         return names;
     }
     void transition(double dt, MatrixRef phi, MatrixRef q) const override {

@@ -30,7 +30,9 @@ public:
     }
 
 private:
-    RandomWalk(double strength, bool continuous) : strength_(strength), continuous_(continuous) {
+    RandomWalk(double strength, bool continuous)
+        : strength_(strength)
+        , continuous_(continuous) {
         if (!(strength >= 0.0) || !std::isfinite(strength))
             throw ConfigError("random walk noise strength must be a finite number >= 0");
     }

@@ -10,7 +10,10 @@ namespace sensorflow::estimation {
 class RawStateSpace : public ComponentBase<RawStateSpace> {
 public:
     RawStateSpace(Matrix phi, Matrix q, RowVector h, std::vector<std::string> names = {})
-        : phi_(std::move(phi)), q_(std::move(q)), h_(std::move(h)), names_(std::move(names)) {
+        : phi_(std::move(phi))
+        , q_(std::move(q))
+        , h_(std::move(h))
+        , names_(std::move(names)) {
         const auto n = phi_.rows();
         if (n == 0 || phi_.cols() != n)
             throw ConfigError("raw phi must be a non-empty square matrix, it is " +
@@ -20,12 +23,13 @@ public:
                               " like phi, it is " + std::to_string(q_.rows()) + "x" +
                               std::to_string(q_.cols()));
         if (h_.size() != n)
-            throw ConfigError("raw h must have " + std::to_string(n) + " entries (one per state), it has " +
-                              std::to_string(h_.size()));
+            throw ConfigError("raw h must have " + std::to_string(n) +
+                              " entries (one per state), it has " + std::to_string(h_.size()));
         if (!phi_.allFinite() || !h_.allFinite()) throw ConfigError("raw phi and h must be finite");
         require_psd(q_, "raw q");
         if (names_.empty())
-            for (Eigen::Index i = 0; i < n; ++i) names_.push_back(std::string("x").append(std::to_string(i + 1)));
+            for (Eigen::Index i = 0; i < n; ++i)
+                names_.push_back(std::string("x").append(std::to_string(i + 1)));
         if (names_.size() != static_cast<std::size_t>(n))
             throw ConfigError("raw states lists " + std::to_string(names_.size()) +
                               " names, phi has " + std::to_string(n) + " states");

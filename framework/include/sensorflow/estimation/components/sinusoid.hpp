@@ -23,7 +23,9 @@ public:
 
     explicit Sinusoid(double frequency_hz, AmplitudeNoise noise = {},
                       std::optional<double> phase_rad = std::nullopt)
-        : frequency_hz_(frequency_hz), noise_(noise), phase_rad_(phase_rad) {
+        : frequency_hz_(frequency_hz)
+        , noise_(noise)
+        , phase_rad_(phase_rad) {
         if (!std::isfinite(frequency_hz) || frequency_hz < 0.0)
             throw ConfigError("sinusoid frequency_hz must be a finite number >= 0");
         if (!(noise.strength >= 0.0) || !std::isfinite(noise.strength))

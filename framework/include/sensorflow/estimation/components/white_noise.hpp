@@ -9,7 +9,8 @@ namespace sensorflow::estimation {
 class WhiteNoise : public ComponentBase<WhiteNoise> {
 public:
     /// `variance` in (measurement unit)^2 per sample.
-    explicit WhiteNoise(double variance) : variance_(variance) {
+    explicit WhiteNoise(double variance)
+        : variance_(variance) {
         if (!(variance >= 0.0) || !std::isfinite(variance))
             throw ConfigError("white noise variance must be a finite number >= 0");
     }
