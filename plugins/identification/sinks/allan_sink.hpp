@@ -1,0 +1,496 @@
+// `allan`: Allan deviation of a rate recording at rest, the standard noise terms fitted to it,
+// and the discrete-time noise model they imply, written as a parameter file in the
+// docs/models.md syntax for an estimator (or a model_source) to include.
+//
+// Bounded memory, streaming: StreamingAllan accumulates the overlapping Allan (and optionally
+// modified Allan and Hadamard) sums per cluster size as samples arrive, keeping only a ring of
+// the last spans * max_cluster_size phase points (spans = 2, or 3 with modified/Hadamard).
+// Memory: 16 bytes per ring entry, the ring a power of two >= spans * m_max + 4097 entries:
+// 32 MiB with the default max_cluster_size = 2^19 (87 min at 100 Hz; every octave of 8 h at
+// 100 Hz), whatever the recording's length. When the stream's length is known beforehand, m_max
+// is also capped at length / min_disjoint_clusters, so short records use a small ring.
+// Confidence intervals, EDF and the noise fit are the analysis library's (allan_deviation.hpp,
+// equivalent_dof.hpp, allan_noise_fit.hpp), applied to the accumulated curve exactly as
+// allan_deviation() applies them.
+#pragma once
+
+#include "model_fragment.hpp"
+#include "streaming_allan.hpp"
+
+#include <sensorflow/identification/allan_deviation.hpp>
+#include <sensorflow/identification/allan_noise_fit.hpp>
+#include <sensorflow/identification/equivalent_dof.hpp>
+#include <sensorflow/sdk.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace sensorflow::identification {
+
+class AllanSink final : public Block {
+public:
+    static BlockSpec spec() {
+        return BlockSpec(
+                   "allan",
+                   "Overlapping Allan deviation (optionally modified Allan and Hadamard) with "
+                   "EDF confidence intervals, a weighted NNLS fit of the noise terms, and the "
+                   "implied noise model written as a parameter file in docs/models.md "
+                   "syntax.\n\n"
+                   "Streaming, bounded memory: per cluster size the squared difference terms "
+                   "are summed as samples arrive; only the last 2 x max_cluster_size phase "
+                   "points (3 x with modified/hadamard) are kept, in a ring of 16 bytes per "
+                   "entry (32 MiB for the default 2^19). Cluster times: octaves (1, 2, 4, ... "
+                   "samples), per_decade log-spaced, or cluster_times_s; the largest kept have "
+                   "at least min_disjoint_clusters disjoint clusters. CSV columns: tau_s, m, "
+                   "deviation, low, high (confidence interval), model_deviation (the fit), then "
+                   "mdev/hdev with their intervals when asked. Noise terms (IEEE 952): "
+                   "quantization Q [u s], angle random walk N [u/sqrt(Hz)], bias instability B "
+                   "[u], rate random walk K [u/sqrt(s)], rate ramp R [u/s], and a Gauss-Markov "
+                   "hump (sigma [u], tau [s]), u the input's unit; printed also per hour "
+                   "(deg/sqrt(h), deg/h). Model file `[blocks.<target_block>.<target_param>]` "
+                   "noise = white (N^2 fs), random_walk (q = K^2), gauss_markov (tau_s, sigma), "
+                   "quantization as arma ma = [-1] (Q^2 fs^2), rate ramp as a ramp; bias "
+                   "instability (flicker) has no finite state model and is left out (fit a "
+                   "Gauss-Markov hump instead). NaN samples, constant or too-short records and "
+                   "non-finite fits are errors; then no file is written.")
+            .input("in", "rate signal at rest (e.g. deg/s), uniformly sampled")
+            .uniform_rate_only()
+            .param(ParamSpec::output_file("path", "curve CSV to write").require())
+            .param(ParamSpec::output_file("model_path",
+                                          "parameter file with the fitted noise model (needs "
+                                          "target_block)"))
+            .param(ParamSpec::string("target_block", "block instance the model file configures"))
+            .param(ParamSpec::string("target_param", "parameter of that block holding the model")
+                       .default_to("model"))
+            .param(ParamSpec::string("grid", "cluster-time grid: octave or per_decade (ignored "
+                                             "with cluster_times_s)")
+                       .default_to("octave")
+                       .one_of({"octave", "per_decade"}))
+            .param(ParamSpec::integer("points_per_decade", "per_decade grid density")
+                       .default_to(10)
+                       .at_least(1)
+                       .at_most(100))
+            .param(ParamSpec::reals("cluster_times_s",
+                                    "explicit cluster times (rounded to whole samples)")
+                       .in_unit("s")
+                       .above(0))
+            .param(ParamSpec::integer("max_cluster_size",
+                                      "largest cluster size in samples (bounds the memory: 16 "
+                                      "bytes x 2 or 3 x this)")
+                       .default_to(524288)
+                       .at_least(1)
+                       .at_most(std::int64_t{1} << 28))
+            .param(ParamSpec::integer("min_disjoint_clusters",
+                                      "largest cluster times kept have at least this many "
+                                      "disjoint clusters")
+                       .default_to(4)
+                       .at_least(2))
+            .param(ParamSpec::real("confidence", "confidence of the intervals (0.683: 1 sigma)")
+                       .default_to(0.683)
+                       .above(0)
+                       .below(1))
+            .param(ParamSpec::boolean("modified", "also the modified Allan deviation")
+                       .default_to(false))
+            .param(ParamSpec::boolean("hadamard", "also the overlapping Hadamard deviation")
+                       .default_to(false))
+            .param(ParamSpec::boolean("fit", "fit the noise terms").default_to(true))
+            .param(ParamSpec::strings("terms", "noise terms to fit: quantization, "
+                                               "angle_random_walk, bias_instability, "
+                                               "rate_random_walk, rate_ramp")
+                       .default_to(Value(Value::Array{"quantization", "angle_random_walk",
+                                                      "bias_instability", "rate_random_walk",
+                                                      "rate_ramp"})))
+            .param(ParamSpec::boolean("gauss_markov", "also fit a first-order Gauss-Markov hump")
+                       .default_to(false));
+    }
+
+    void start(StartContext& ctx) override {
+        const Parameters& p = ctx.params();
+        check_target(p, "target_block", "target_param");
+        rate_ = ctx.input(0).sample_rate_hz;
+        if (!(rate_ > 0.0) || !std::isfinite(rate_))
+            throw ConfigError("allan needs the input's sample rate (got " + real_text(rate_) + ")",
+                              p.block_location());
+        unit_ = ctx.input(0).unit;
+        stream_ = ctx.input(0).name;
+        name_ = ctx.instance_name();
+        provenance_ = ctx.provenance();
+        modified_ = p.boolean("modified");
+        hadamard_ = p.boolean("hadamard");
+        fit_ = p.boolean("fit");
+        confidence_ = p.real("confidence");
+        min_clusters_ = static_cast<std::size_t>(p.integer("min_disjoint_clusters"));
+        spans_ = (modified_ || hadamard_) ? 3 : 2;
+        target_param_ = p.string("target_param");
+        if (p.has("model_path")) {
+            if (!fit_) p.fail("model_path", "a model file needs the noise fit (fit = true)");
+            if (!p.has("target_block"))
+                p.fail("model_path", "a model file needs target_block",
+                       "add target_block = \"<the estimator's instance name>\"");
+            target_block_ = p.string("target_block");
+            model_file_.emplace();
+            model_file_->reset(p.string("model_path"));
+            OutputFile::check_writable(model_file_->target(), p.where("model_path"));
+        }
+        fit_options_.quantization = fit_options_.angle_random_walk = false;
+        fit_options_.bias_instability = fit_options_.rate_random_walk = false;
+        fit_options_.rate_ramp = false;
+        for (const Value& t : p.value("terms").as_array()) {
+            const std::string& s = t.as_string();
+            if (s == "quantization")
+                fit_options_.quantization = true;
+            else if (s == "angle_random_walk")
+                fit_options_.angle_random_walk = true;
+            else if (s == "bias_instability")
+                fit_options_.bias_instability = true;
+            else if (s == "rate_random_walk")
+                fit_options_.rate_random_walk = true;
+            else if (s == "rate_ramp")
+                fit_options_.rate_ramp = true;
+            else
+                throw ConfigError("unknown noise term '" + s + "'", t.where(),
+                                  "one of quantization, angle_random_walk, bias_instability, "
+                                  "rate_random_walk, rate_ramp (and gauss_markov = true)");
+        }
+        fit_options_.gauss_markov = p.boolean("gauss_markov");
+        fit_options_.rate_unit = unit_;
+
+        // Candidate cluster sizes, up to m_max.
+        std::size_t m_max = static_cast<std::size_t>(p.integer("max_cluster_size"));
+        const auto& length = ctx.input(0).length;
+        std::vector<std::size_t> sizes;
+        if (p.has("cluster_times_s")) {
+            explicit_ = true;
+            for (double tau : p.reals("cluster_times_s")) {
+                const double m = std::round(tau * rate_);
+                if (m < 1.0)
+                    p.fail("cluster_times_s", "cluster time " + real_text(tau) +
+                                                  " s is shorter than one sample (" +
+                                                  real_text(1.0 / rate_) + " s)");
+                if (m > static_cast<double>(m_max))
+                    p.fail("cluster_times_s",
+                           "cluster time " + real_text(tau) + " s is " + real_text(m) +
+                               " samples, above max_cluster_size = " + std::to_string(m_max),
+                           "raise max_cluster_size (memory: 16 bytes x " + std::to_string(spans_) +
+                               " x it)");
+                sizes.push_back(static_cast<std::size_t>(m));
+            }
+            std::sort(sizes.begin(), sizes.end());
+            sizes.erase(std::unique(sizes.begin(), sizes.end()), sizes.end());
+            if (length && sizes.back() * spans_ > *length)
+                p.fail("cluster_times_s",
+                       "the recording has " + std::to_string(*length) + " samples (" +
+                           real_text(static_cast<double>(*length) / rate_) + " s); cluster time " +
+                           real_text(sizes.back() / rate_) + " s needs " +
+                           std::to_string(sizes.back() * spans_) + " samples",
+                       "record longer or drop the longest cluster times");
+        } else {
+            if (length)
+                m_max = std::min<std::size_t>(
+                    m_max, std::max<std::size_t>(1, *length / std::max(spans_, min_clusters_)));
+            AllanOptions o;
+            o.grid = p.string("grid") == "octave" ? ClusterGrid::octave : ClusterGrid::per_decade;
+            o.points_per_decade = static_cast<unsigned>(p.integer("points_per_decade"));
+            o.min_disjoint_clusters = 1;
+            sizes = cluster_sizes(m_max, o); // every grid size <= m_max
+        }
+        if (ctx.dry_run()) return;
+        allan_.emplace(sizes, modified_, hadamard_);
+        curve_file_.reset(p.string("path"));
+        OutputFile::check_writable(curve_file_.target(), p.where("path"));
+    }
+
+    void process(ProcessContext& ctx) override {
+        const auto in = ctx.in(0);
+        for (std::size_t i = 0; i < in.size(); ++i) {
+            if (!std::isfinite(in[i]))
+                throw DataError(
+                    "allan: sample " + std::to_string(ctx.in_position(0) + i) +
+                    " (t = " + real_text(static_cast<double>(ctx.in_position(0) + i) / rate_) +
+                    " s) of '" + stream_ + "' is " + (std::isnan(in[i]) ? "NaN" : "infinite") +
+                    "; the Allan deviation needs a gap-free uniform record (cut or "
+                    "fill the gap first); nothing written");
+            min_ = std::min(min_, in[i]);
+            max_ = std::max(max_, in[i]);
+        }
+        allan_->push(in);
+    }
+
+    void finish(FinishContext& ctx) override;
+
+    std::vector<std::string> summary() const override {
+        if (!allan_) return {};
+        return {std::to_string(allan_->sizes().size()) + " candidate cluster sizes up to " +
+                std::to_string(allan_->sizes().back()) + " samples; ring " +
+                std::to_string(allan_->memory_bytes() >> 20) + " MiB"};
+    }
+
+private:
+    AllanCurve make_curve(AllanKind kind) const;
+
+    double rate_ = 0.0, confidence_ = 0.683;
+    std::size_t min_clusters_ = 4, spans_ = 2;
+    bool modified_ = false, hadamard_ = false, fit_ = true, explicit_ = false;
+    std::string unit_, stream_, name_, provenance_, target_block_, target_param_;
+    NoiseFitOptions fit_options_;
+    std::optional<StreamingAllan> allan_;
+    double min_ = std::numeric_limits<double>::infinity(),
+           max_ = -std::numeric_limits<double>::infinity();
+    OutputFile curve_file_;
+    std::optional<OutputFile> model_file_;
+};
+
+namespace detail_allan {
+
+// As allan_deviation(): least-squares log-log slope over +-2 neighbours.
+inline std::vector<double> local_slopes(const std::vector<AllanPoint>& points) {
+    std::vector<double> slopes(points.size(), std::numeric_limits<double>::quiet_NaN());
+    for (std::size_t k = 0; k < points.size(); ++k) {
+        const std::size_t lo = k < 2 ? 0 : k - 2;
+        const std::size_t hi = std::min(points.size() - 1, k + 2);
+        if (hi == lo) continue;
+        double su = 0, sv = 0, suu = 0, suv = 0;
+        const auto count = static_cast<double>(hi - lo + 1);
+        for (std::size_t i = lo; i <= hi; ++i) {
+            const double u = std::log(points[i].tau_s), v = std::log(points[i].variance);
+            su += u;
+            sv += v;
+            suu += u * u;
+            suv += u * v;
+        }
+        slopes[k] = (count * suv - su * sv) / (count * suu - su * su);
+    }
+    return slopes;
+}
+
+inline std::vector<PowerLawNoise> plausible_noises(PowerLawNoise noise) {
+    using P = PowerLawNoise;
+    switch (noise) {
+    case P::white_phase:
+    case P::flicker_phase:
+        return {P::white_phase, P::flicker_phase, P::white_frequency};
+    case P::white_frequency:
+        return {P::flicker_phase, P::white_frequency, P::flicker_frequency};
+    case P::flicker_frequency:
+        return {P::white_frequency, P::flicker_frequency, P::random_walk_frequency};
+    case P::random_walk_frequency:
+        return {P::flicker_frequency, P::random_walk_frequency};
+    }
+    return {noise};
+}
+
+} // namespace detail_allan
+
+inline AllanCurve AllanSink::make_curve(AllanKind kind) const {
+    const std::uint64_t n = allan_->count();
+    const std::size_t spans = clusters_per_term(kind);
+    const std::size_t largest =
+        explicit_ ? n / spans : std::max<std::size_t>(1, n / std::max(spans, min_clusters_));
+    AllanCurve curve{kind, rate_, static_cast<std::size_t>(n), confidence_, {}};
+    for (std::size_t s = 0; s < allan_->sizes().size(); ++s) {
+        const std::size_t m = allan_->sizes()[s];
+        if (m > largest || m * spans > n) break;
+        const auto& sums = allan_->sums(s);
+        AllanPoint pt;
+        pt.m = m;
+        pt.tau_s = static_cast<double>(m) / rate_;
+        const double mm = static_cast<double>(m);
+        switch (kind) {
+        case AllanKind::overlapping:
+            pt.terms = sums.overlapping_terms;
+            pt.variance = sums.overlapping / (2.0 * mm * mm * static_cast<double>(pt.terms));
+            break;
+        case AllanKind::modified:
+            pt.terms = sums.modified_terms;
+            pt.variance = sums.modified / (2.0 * mm * mm * mm * mm * static_cast<double>(pt.terms));
+            break;
+        case AllanKind::hadamard:
+            pt.terms = sums.hadamard_terms;
+            pt.variance = sums.hadamard / (6.0 * mm * mm * static_cast<double>(pt.terms));
+            break;
+        }
+        pt.deviation = std::sqrt(pt.variance);
+        curve.points.push_back(pt);
+    }
+    const auto slopes = detail_allan::local_slopes(curve.points);
+    for (std::size_t k = 0; k < curve.points.size(); ++k) {
+        AllanPoint& pt = curve.points[k];
+        pt.noise = std::isfinite(slopes[k]) ? noise_from_allan_variance_slope(slopes[k])
+                                            : PowerLawNoise::white_frequency;
+        if (kind != AllanKind::overlapping) {
+            pt.edf = disjoint_terms_edf(curve.sample_count, pt.m);
+        } else {
+            pt.edf = std::numeric_limits<double>::infinity();
+            for (PowerLawNoise noise : detail_allan::plausible_noises(pt.noise))
+                pt.edf = std::min(pt.edf, overlapping_allan_edf(noise, curve.sample_count, pt.m));
+        }
+        const auto interval = chi_square_variance_interval(pt.variance, pt.edf, confidence_);
+        pt.deviation_low = std::sqrt(interval.low);
+        pt.deviation_high = std::sqrt(interval.high);
+    }
+    return curve;
+}
+
+inline void AllanSink::finish(FinishContext& ctx) {
+    const std::uint64_t n = allan_->count();
+    const double duration = static_cast<double>(n) / rate_;
+    const std::string who = "allan '" + name_ + "'";
+    if (n < spans_)
+        throw DataError(who + ": '" + stream_ + "' has " + std::to_string(n) +
+                        " samples; even the shortest cluster time needs " + std::to_string(spans_) +
+                        "; nothing written");
+    if (explicit_ && allan_->sizes().back() * spans_ > n)
+        throw DataError(who + ": the recording has " + std::to_string(n) + " samples (" +
+                        real_text(duration) + " s); cluster time " +
+                        real_text(static_cast<double>(allan_->sizes().back()) / rate_) +
+                        " s needs " + std::to_string(allan_->sizes().back() * spans_) +
+                        " samples; nothing written");
+    if (!(max_ > min_))
+        throw DataError(who + ": all " + std::to_string(n) + " samples of '" + stream_ +
+                        "' equal " + real_text(min_) +
+                        " (a stuck sensor or a zero-filled file?); nothing written");
+    const AllanCurve curve = make_curve(AllanKind::overlapping);
+    std::optional<AllanCurve> mcurve, hcurve;
+    if (modified_) mcurve = make_curve(AllanKind::modified);
+    if (hadamard_) hcurve = make_curve(AllanKind::hadamard);
+    for (const AllanPoint& pt : curve.points)
+        if (!std::isfinite(pt.deviation) || !(pt.variance > 0.0))
+            throw ProcessingError(who + ": Allan variance at tau = " + real_text(pt.tau_s) +
+                                  " s came out " + real_text(pt.variance) + "; nothing written");
+
+    std::optional<NoiseFitResult> fit;
+    if (fit_) {
+        try {
+            fit = fit_allan_noise(curve, fit_options_);
+        } catch (const Error& e) {
+            throw DataError(who + ": noise fit failed on " + std::to_string(curve.points.size()) +
+                            " cluster times from " + real_text(duration) +
+                            " s of data: " + e.what() + "; nothing written");
+        }
+        const NoiseTermValues& v = fit->values;
+        for (double x :
+             {v.quantization, v.angle_random_walk, v.bias_instability, v.rate_random_walk,
+              v.rate_ramp, v.gauss_markov_sigma, v.gauss_markov_correlation_s})
+            if (!std::isfinite(x))
+                throw ProcessingError(who + ": the noise fit gave a non-finite term; nothing "
+                                            "written");
+    }
+
+    // The curve.
+    std::string s = "tau_s,m,deviation,low,high,model_deviation";
+    if (mcurve) s += ",mdev,mdev_low,mdev_high";
+    if (hcurve) s += ",hdev,hdev_low,hdev_high";
+    s += "\n";
+    auto add_point = [&](const std::optional<AllanCurve>& c, std::size_t k) {
+        if (!c) return;
+        if (k < c->points.size())
+            s += "," + real_text(c->points[k].deviation) + "," +
+                 real_text(c->points[k].deviation_low) + "," +
+                 real_text(c->points[k].deviation_high);
+        else
+            s += ",nan,nan,nan";
+    };
+    for (std::size_t k = 0; k < curve.points.size(); ++k) {
+        const AllanPoint& pt = curve.points[k];
+        s += real_text(pt.tau_s) + "," + std::to_string(pt.m) + "," + real_text(pt.deviation) +
+             "," + real_text(pt.deviation_low) + "," + real_text(pt.deviation_high) + "," +
+             (fit ? real_text(fit->model_deviation[k]) : std::string("nan"));
+        add_point(mcurve, k);
+        add_point(hcurve, k);
+        s += "\n";
+    }
+    curve_file_.write(s);
+
+    ctx.report("samples", static_cast<double>(n));
+    ctx.report("duration_s", duration, "s");
+    ctx.report("cluster_times", static_cast<double>(curve.points.size()));
+    ctx.print(who + ": overlapping Allan deviation of '" + stream_ + "' at " +
+              std::to_string(curve.points.size()) + " cluster times " +
+              real_text(curve.points.front().tau_s) + " .. " +
+              real_text(curve.points.back().tau_s) + " s from " + std::to_string(n) + " samples (" +
+              real_text(duration / 3600.0) + " h); curve in " +
+              curve_file_.target().filename().string());
+    ctx.publish(curve_file_);
+    if (!fit) return;
+
+    // The terms, with their units.
+    const std::string u = unit_.empty() ? "u" : unit_;
+    std::vector<std::string> comments = {
+        "written by sensorflow allan '" + name_ +
+            "': noise terms fitted (weighted NNLS) to the "
+            "overlapping Allan deviation of '" +
+            stream_ + "'",
+        std::to_string(n) + " samples at " + real_text(rate_) + " Hz (" +
+            real_text(duration / 3600.0) + " h), rate unit " + u + ", " +
+            std::to_string(curve.points.size()) + " cluster times " +
+            real_text(curve.points.front().tau_s) + " .. " + real_text(curve.points.back().tau_s) +
+            " s"};
+    for (const ReportedNoiseTerm& t : fit->terms) {
+        if (!t.fitted) continue;
+        std::string key = noise_term_name(t.term);
+        for (char& c : key)
+            if (c == ' ') c = '_';
+        ctx.report(key, t.quantity.value, t.quantity.unit);
+        std::string line = key + " = " + real_text(t.quantity.value) + " " + t.quantity.unit;
+        if (t.quantity.hourly_value) {
+            ctx.report(key + "_hourly", *t.quantity.hourly_value, t.quantity.hourly_unit);
+            line += " (" + real_text(*t.quantity.hourly_value) + " " + t.quantity.hourly_unit + ")";
+        }
+        ctx.print(who + ": " + line);
+        comments.push_back(line);
+    }
+    const NoiseTermValues& v = fit->values;
+    if (fit->gauss_markov_fitted) {
+        ctx.report("gauss_markov_sigma", v.gauss_markov_sigma, u);
+        ctx.report("gauss_markov_tau_s", v.gauss_markov_correlation_s, "s");
+        const std::string line = "gauss_markov sigma = " + real_text(v.gauss_markov_sigma) + " " +
+                                 u + ", tau = " + real_text(v.gauss_markov_correlation_s) + " s";
+        ctx.print(who + ": " + line);
+        comments.push_back(line);
+    }
+    ctx.report("weighted_residual_norm", fit->weighted_residual_norm);
+    if (!model_file_) return;
+
+    const DiscreteNoiseModel& d = fit->discrete;
+    const double dt = 1.0 / rate_;
+    std::vector<ComponentText> noise;
+    if (v.angle_random_walk > 0.0)
+        noise.push_back(
+            ComponentText("white", "angle_random_walk").real("variance", d.white_variance));
+    if (v.quantization > 0.0)
+        noise.push_back(ComponentText("arma", "quantization")
+                            .reals("ar", {})
+                            .reals("ma", {-1.0})
+                            .real("variance", d.quantization_angle_variance / (dt * dt)));
+    if (v.rate_random_walk > 0.0)
+        noise.push_back(ComponentText("random_walk", "rate_random_walk")
+                            .real("q", v.rate_random_walk * v.rate_random_walk));
+    if (fit->gauss_markov_fitted && v.gauss_markov_sigma > 0.0)
+        noise.push_back(ComponentText("gauss_markov", "bias_gauss_markov")
+                            .real("tau_s", v.gauss_markov_correlation_s)
+                            .real("sigma", v.gauss_markov_sigma));
+    if (v.rate_ramp > 0.0)
+        noise.push_back(ComponentText("ramp", "rate_ramp").reals("initial", {0.0, v.rate_ramp}));
+    const Value model = checked_model(noise, dt, who);
+    const std::string u2 = "(" + u + ")^2";
+    comments.push_back("discrete model for dt = " + real_text(dt) + " s: white variance " +
+                       real_text(d.white_variance) + " " + u2 + ", random-walk step variance " +
+                       real_text(d.random_walk_step_variance) + " " + u2 + ", Gauss-Markov phi " +
+                       real_text(d.gauss_markov_phi) + " step variance " +
+                       real_text(d.gauss_markov_step_variance) + " " + u2);
+    if (v.bias_instability > 0.0)
+        comments.push_back("bias instability B = " + real_text(v.bias_instability) + " " + u +
+                           " is flicker noise, left out of the model (no finite state form)");
+    comments.push_back("provenance: " + provenance_);
+    model_file_->write(fragment_text(comments, target_block_, target_param_, model));
+    ctx.publish(*model_file_);
+    ctx.print(who + ": model with " + std::to_string(noise.size()) + " noise components for " +
+              target_block_ + "." + target_param_ + " written to " +
+              model_file_->target().filename().string());
+}
+
+} // namespace sensorflow::identification

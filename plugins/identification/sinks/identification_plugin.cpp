@@ -1,0 +1,6 @@
+#include "allan_sink.hpp"
+#include "arma_sink.hpp"
+
+using namespace sensorflow::identification;
+
+SENSORFLOW_PLUGIN("identification", sensorflow::block<AllanSink>(), sensorflow::block<ArmaSink>())

@@ -1,0 +1,166 @@
+// Overlapping Allan, modified Allan and overlapping Hadamard variances accumulated sample by
+// sample, in memory bounded by the largest cluster size, not by the record length.
+//
+// The same estimators as allan_deviation() (analysis/allan_deviation.hpp), on the phase
+// x_k = sum_{i<k} (y_i - y_0) kept as a double-double (hi + lo): y_0, the first sample, replaces
+// the library's record mean (unknown while streaming; the variances do not depend on it). Per
+// cluster size m, each new phase point x_k completes
+//   one overlapping Allan term   (x_k - x_{k-m}) - (x_{k-m} - x_{k-2m})                k >= 2m
+//   one Hadamard term            (x_k - x_{k-m}) - 2 (x_{k-m} - x_{k-2m}) + (...)      k >= 3m
+//   one modified Allan window    sum of the last m Allan terms, slid with Kahan compensation
+// whose squares are summed. Only the last spans * m_max + block phase points are needed: they
+// live in a ring buffer of a power-of-two size (spans = 2 for Allan only, 3 with modified or
+// Hadamard). Memory: 16 bytes per ring entry, e.g. 2^21 entries = 32 MiB for m_max = 2^19 and
+// Allan only. Work: O(number of cluster sizes) per sample; the samples are processed in blocks,
+// one cluster size at a time, so each inner loop streams through three or four ring regions.
+#pragma once
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace sensorflow::identification {
+
+class StreamingAllan {
+public:
+    static constexpr std::size_t block = 4096;
+
+    struct Sums {
+        double overlapping = 0.0, modified = 0.0, hadamard = 0.0; ///< sums of squared terms
+        std::uint64_t overlapping_terms = 0, modified_terms = 0, hadamard_terms = 0;
+    };
+
+    /// `sizes` ascending, each >= 1.
+    StreamingAllan(std::vector<std::size_t> sizes, bool modified, bool hadamard)
+        : sizes_(std::move(sizes))
+        , modified_(modified)
+        , hadamard_(hadamard)
+        , sums_(sizes_.size())
+        , windows_(sizes_.size()) {
+        const std::size_t spans = (modified || hadamard) ? 3 : 2;
+        const std::size_t needed = spans * (sizes_.empty() ? 1 : sizes_.back()) + block + 1;
+        std::size_t cap = 1;
+        while (cap < needed) cap *= 2;
+        hi_.assign(cap, 0.0);
+        lo_.assign(cap, 0.0);
+        mask_ = cap - 1;
+    }
+
+    const std::vector<std::size_t>& sizes() const { return sizes_; }
+    const Sums& sums(std::size_t i) const { return sums_[i]; }
+    std::uint64_t count() const { return k_; }
+    std::size_t ring_entries() const { return hi_.size(); }
+    std::size_t memory_bytes() const { return hi_.size() * 2 * sizeof(double); }
+
+    /// Adds finite samples.
+    void push(std::span<const double> y) {
+        while (!y.empty()) {
+            const std::size_t n = std::min(block, y.size());
+            push_block(y.first(n));
+            y = y.subspan(n);
+        }
+    }
+
+private:
+    struct Window {
+        double sum = 0.0, compensation = 0.0;
+        void add(double v) {
+            const double y = v - compensation;
+            const double t = sum + y;
+            compensation = (t - sum) - y;
+            sum = t;
+        }
+    };
+
+    void push_block(std::span<const double> y) {
+        if (k_ == 0) origin_ = y[0];
+        // Extend the phase (Knuth two-sum, renormalised).
+        double hi = hi_[k_ & mask_], lo = lo_[k_ & mask_];
+        const std::uint64_t first = k_ + 1;
+        for (std::size_t i = 0; i < y.size(); ++i) {
+            const double v = y[i] - origin_;
+            const double s = hi + v;
+            const double bv = s - hi;
+            const double e = (hi - (s - bv)) + (v - bv);
+            const double t = lo + e;
+            hi = s + t;
+            lo = t - (hi - s);
+            hi_[(first + i) & mask_] = hi;
+            lo_[(first + i) & mask_] = lo;
+        }
+        const std::uint64_t last = k_ + y.size(); // phase points first..last are new
+        k_ = last;
+        const double* H = hi_.data();
+        const double* L = lo_.data();
+        const std::uint64_t mask = mask_;
+        auto diff = [H, L, mask](std::uint64_t b, std::uint64_t a) {
+            return (H[b & mask] - H[a & mask]) + (L[b & mask] - L[a & mask]);
+        };
+        for (std::size_t s = 0; s < sizes_.size(); ++s) {
+            const std::uint64_t m = sizes_[s];
+            Sums& acc = sums_[s];
+            if (last < 2 * m) break; // larger sizes have even less
+            const std::uint64_t from = std::max<std::uint64_t>(first, 2 * m);
+            double a0 = 0.0, a1 = 0.0;
+            std::uint64_t k = from;
+            for (; k + 1 <= last; k += 2) {
+                const double d0 = diff(k, k - m) - diff(k - m, k - 2 * m);
+                const double d1 = diff(k + 1, k + 1 - m) - diff(k + 1 - m, k + 1 - 2 * m);
+                a0 += d0 * d0;
+                a1 += d1 * d1;
+            }
+            for (; k <= last; ++k) {
+                const double d = diff(k, k - m) - diff(k - m, k - 2 * m);
+                a0 += d * d;
+            }
+            acc.overlapping += a0 + a1;
+            acc.overlapping_terms += last - from + 1;
+            if (hadamard_ && last >= 3 * m) {
+                const std::uint64_t h_from = std::max<std::uint64_t>(first, 3 * m);
+                double sum = 0.0;
+                for (std::uint64_t j = h_from; j <= last; ++j) {
+                    const double d =
+                        diff(j, j - m) - 2.0 * diff(j - m, j - 2 * m) + diff(j - 2 * m, j - 3 * m);
+                    sum += d * d;
+                }
+                acc.hadamard += sum;
+                acc.hadamard_terms += last - h_from + 1;
+            }
+            if (modified_) {
+                // Allan term d_i starts at phase index i = k - 2m. Window j covers d_j..d_{j+m-1}.
+                Window w = windows_[s];
+                double sum = 0.0;
+                std::uint64_t terms = 0;
+                for (std::uint64_t j = from; j <= last; ++j) {
+                    const std::uint64_t i = j - 2 * m;
+                    const double d = diff(j, j - m) - diff(j - m, j - 2 * m);
+                    if (i < m) {
+                        w.add(d);
+                    } else {
+                        const double old = diff(j - m, j - 2 * m) - diff(j - 2 * m, j - 3 * m);
+                        w.add(d - old);
+                    }
+                    if (i + 1 >= m) {
+                        sum += w.sum * w.sum;
+                        ++terms;
+                    }
+                }
+                windows_[s] = w;
+                acc.modified += sum;
+                acc.modified_terms += terms;
+            }
+        }
+    }
+
+    std::vector<std::size_t> sizes_;
+    bool modified_, hadamard_;
+    std::vector<Sums> sums_;
+    std::vector<Window> windows_;
+    std::vector<double> hi_, lo_;
+    std::uint64_t mask_ = 0, k_ = 0;
+    double origin_ = 0.0;
+};
+
+} // namespace sensorflow::identification

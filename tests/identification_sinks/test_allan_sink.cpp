@@ -1,0 +1,193 @@
+// allan sink: the streaming accumulator against the analysis library, theoretical curves of
+// white noise and a random walk inside the confidence intervals, the noise terms of a simulated
+// gyro within 10%, the model file read back (toml++ and the estimation parser through
+// model_source), and bad input.
+#include "../runtime/graph_test_support.hpp"
+#include "streaming_allan.hpp"
+
+#include <sensorflow/identification/allan_deviation.hpp>
+
+#include <doctest/doctest.h>
+#include <toml++/toml.h>
+
+#include <cmath>
+#include <filesystem>
+#include <random>
+
+using namespace sensorflow::testing;
+namespace id = sensorflow::identification;
+
+namespace {
+
+std::string allan_graph(const std::string& source, const std::string& sink_extra) {
+    return "[graph]\nconnections = [\"src -> allan\"]\n[blocks.src]\n" + source +
+           "\n[blocks.allan]\ntype = \"allan\"\npath = \"curve.csv\"\n" + sink_extra + "\n";
+}
+
+} // namespace
+
+TEST_CASE("StreamingAllan equals allan_deviation (overlapping, modified, Hadamard)") {
+    std::mt19937_64 rng(5);
+    std::normal_distribution<double> n01;
+    std::vector<double> y(20000);
+    double rw = 0.0;
+    for (auto& v : y) {
+        rw += 0.01 * n01(rng);
+        v = 3.0 + n01(rng) + rw; // an offset, white noise and a random walk
+    }
+    const std::vector<std::size_t> sizes = {1, 2, 3, 5, 8, 13, 100, 1000, 5000};
+    id::StreamingAllan s(sizes, true, true);
+    for (std::size_t i = 0; i < y.size(); i += 777)
+        s.push(std::span<const double>(y).subspan(i, std::min<std::size_t>(777, y.size() - i)));
+    id::AllanOptions o;
+    o.grid = id::ClusterGrid::explicit_sizes;
+    o.cluster_sizes = sizes;
+    for (auto kind :
+         {id::AllanKind::overlapping, id::AllanKind::modified, id::AllanKind::hadamard}) {
+        o.kind = kind;
+        const auto curve = id::allan_deviation(y, 1.0, o);
+        for (std::size_t k = 0; k < sizes.size(); ++k) {
+            const auto& sum = s.sums(k);
+            const double m = static_cast<double>(sizes[k]);
+            double var = 0;
+            if (kind == id::AllanKind::overlapping)
+                var = sum.overlapping / (2 * m * m * static_cast<double>(sum.overlapping_terms));
+            else if (kind == id::AllanKind::modified)
+                var = sum.modified / (2 * m * m * m * m * static_cast<double>(sum.modified_terms));
+            else
+                var = sum.hadamard / (6 * m * m * static_cast<double>(sum.hadamard_terms));
+            CAPTURE(k);
+            CHECK(var == doctest::Approx(curve.points[k].variance).epsilon(1e-10));
+        }
+    }
+}
+
+TEST_CASE("allan: white noise and random walk follow their theoretical curves") {
+    // White: AVAR(m) = s2 / m. Discrete random walk of step variance v: AVAR(m) = v (2m^2+1)/(6m).
+    struct Case {
+        const char* source;
+        double param;
+        bool white;
+    };
+    for (const Case& c :
+         {Case{"type = \"white_noise\"\nstd_dev = 0.5\nsample_rate_hz = 10.0\nsamples = "
+               "200000\nseed = 3",
+               0.25, true},
+          Case{"type = \"random_walk\"\nvariance_per_step = 1e-4\nsample_rate_hz = 10.0\nsamples = "
+               "200000\nseed = 4",
+               1e-4, false}}) {
+        const auto dir = temp_folder();
+        const auto o =
+            run_graph(allan_graph(c.source, "confidence = 0.999\nfit = false"), {}, 0, false, dir);
+        REQUIRE_MESSAGE((o.valid && o.error.empty()), (o.error + o.diagnostics.format()));
+        const auto rows = read_csv_numbers(dir / "curve.csv");
+        REQUIRE(rows.size() > 10);
+        for (const auto& r : rows) {
+            const double m = r[1];
+            const double theory =
+                c.white ? std::sqrt(c.param / m) : std::sqrt(c.param * (2 * m * m + 1) / (6 * m));
+            CAPTURE(m);
+            CHECK(r[3] <= theory);
+            CHECK(theory <= r[4]);
+        }
+    }
+}
+
+TEST_CASE("allan: noise terms of a simulated 24 h static gyro within 10%, model file round trip") {
+    const double n_true = 0.01, k_true = 1e-4, sigma_true = 0.005, tau_true = 20.0;
+    for (int seed : {1, 2}) {
+        CAPTURE(seed);
+        const auto dir = temp_folder();
+        const std::string src =
+            "type = \"model_source\"\nsample_rate_hz = 10.0\nduration_s = 86400.0\nunit = "
+            "\"deg/s\"\nseed = " +
+            std::to_string(seed) +
+            "\nmodel = { noise = [ { type = \"white\", variance = 1e-3 }, { type = "
+            "\"random_walk\", q = 1e-8 }, { type = \"gauss_markov\", tau_s = 20.0, sigma = 0.005 } "
+            "] }";
+        const auto o =
+            run_graph(allan_graph(src, "grid = \"per_decade\"\npoints_per_decade = 8\n"
+                                       "terms = [\"angle_random_walk\", \"rate_random_walk\"]\n"
+                                       "gauss_markov = true\nmodel_path = \"model.toml\"\n"
+                                       "target_block = \"gyro\""),
+                      {}, 0, false, dir);
+        REQUIRE_MESSAGE((o.valid && o.error.empty()), (o.error + o.diagnostics.format()));
+        const double n = figure(o.result, "allan", "angle_random_walk");
+        const double k = figure(o.result, "allan", "rate_random_walk");
+        const double s = figure(o.result, "allan", "gauss_markov_sigma");
+        const double t = figure(o.result, "allan", "gauss_markov_tau_s");
+        CHECK(std::abs(n / n_true - 1) < 0.1);
+        CHECK(std::abs(k / k_true - 1) < 0.1);
+        CHECK(std::abs(s / sigma_true - 1) < 0.1);
+        CHECK(std::abs(t / tau_true - 1) < 0.1);
+
+        // toml++: the values are the fitted ones.
+        const toml::table doc = toml::parse_file((dir / "model.toml").string());
+        const toml::array* noise = doc["blocks"]["gyro"]["model"]["noise"].as_array();
+        REQUIRE(noise);
+        REQUIRE(noise->size() == 3);
+        const toml::table& white = *noise->get(0)->as_table();
+        CHECK(white["type"].value_or(std::string()) == "white");
+        CHECK(white["variance"].value_or(0.0) == doctest::Approx(n * n * 10.0).epsilon(1e-12));
+        const toml::table& rrw = *noise->get(1)->as_table();
+        CHECK(rrw["q"].value_or(0.0) == doctest::Approx(k * k).epsilon(1e-12));
+        const toml::table& gm = *noise->get(2)->as_table();
+        CHECK(gm["tau_s"].value_or(0.0) == t);
+        CHECK(gm["sigma"].value_or(0.0) == s);
+
+        // The estimation library's parser: a model_source configured by the file, via include.
+        const std::string again = "[graph]\ninclude = [\"model.toml\"]\nconnections = [\"gyro -> "
+                                  "st\"]\n[blocks.gyro]\ntype = "
+                                  "\"model_source\"\nsamples = 1000\nmodel = { noise = [ { type = "
+                                  "\"white\", variance = 1.0 } ] }\n"
+                                  "[blocks.st]\ntype = \"stats\"\npath = \"st.json\"\n";
+        const auto o2 = run_graph(again, {}, 0, false, dir);
+        REQUIRE_MESSAGE((o2.valid && o2.error.empty()), (o2.error + o2.diagnostics.format()));
+        // Variance of 1000 samples: white 1e-3 dominates (the included model replaced variance 1).
+        CHECK(figure(o2.result, "st", "std") < 0.2);
+    }
+}
+
+TEST_CASE("allan: bad input is a clear error and writes nothing") {
+    SUBCASE("cluster times longer than the recording") {
+        const auto dir = temp_folder();
+        const auto d = run_graph(
+            allan_graph(
+                "type = \"white_noise\"\nstd_dev = 1.0\nsample_rate_hz = 10.0\nsamples = 100",
+                "cluster_times_s = [1.0, 100.0]"),
+            {}, 0, false, dir);
+        CHECK_FALSE(d.valid);
+        CHECK(d.diagnostics.format().find("cluster time 100") != std::string::npos);
+    }
+    SUBCASE("constant data") {
+        const auto dir = temp_folder();
+        const auto o = run_graph(allan_graph("type = \"constant\"\nvalue = 2.0\nsamples = 1000",
+                                             "model_path = \"m.toml\"\ntarget_block = \"x\""),
+                                 {}, 0, false, dir);
+        CHECK(o.error.find("equal") != std::string::npos);
+        CHECK_FALSE(std::filesystem::exists(dir / "m.toml"));
+        CHECK_FALSE(std::filesystem::exists(dir / "curve.csv"));
+    }
+    SUBCASE("NaN gap") {
+        const auto dir = temp_folder();
+        write_file(dir / "data.csv", "x\n1\n2\nnan\n3\n1\n2\n4\n5\n");
+        const auto o =
+            run_graph(allan_graph("type = \"csv_source\"\npath = \"data.csv\"\ncolumns = "
+                                  "[\"x\"]\nsample_rate_hz = 10.0\nmissing = \"keep\"",
+                                  "fit = false"),
+                      {}, 0, false, dir);
+        CHECK(o.error.find("sample 2") != std::string::npos);
+        CHECK(o.error.find("NaN") != std::string::npos);
+        CHECK_FALSE(std::filesystem::exists(dir / "curve.csv"));
+    }
+    SUBCASE("too short for a fit") {
+        const auto dir = temp_folder();
+        const auto o = run_graph(
+            allan_graph(
+                "type = \"white_noise\"\nstd_dev = 1.0\nsample_rate_hz = 10.0\nsamples = 12",
+                "model_path = \"m.toml\"\ntarget_block = \"x\"\ngauss_markov = true"),
+            {}, 0, false, dir);
+        CHECK(o.error.find("noise fit failed") != std::string::npos);
+        CHECK_FALSE(std::filesystem::exists(dir / "m.toml"));
+    }
+}
