@@ -1,0 +1,270 @@
+#include "kalman_block.hpp"
+
+#include <sensorflow/estimation/model_toml.hpp>
+
+#include <cmath>
+
+namespace sensorflow::estimators {
+
+namespace est = sensorflow::estimation;
+using Kind = OutputRequest::Kind;
+
+BlockSpec KalmanBlock::spec() {
+    return BlockSpec(
+               "kalman",
+               "Linear Kalman filter or RTS smoother over a model of signal and noise "
+               "components.\n\n"
+               "The model is written as in docs/models.md; outputs are named: signal, noise, "
+               "measurement, a component, a state (component.state), each optionally with _std, "
+               "and innovation, innovation_variance, nis, log_likelihood.")
+        .inputs_named_by("inputs", "a measurement channel of the model, in order")
+        .outputs_named_by("outputs", "an estimate, by name")
+        .variable_production()
+        .param(ParamSpec::table("model", "signal and noise components (docs/models.md)").require())
+        .param(ParamSpec::strings("inputs", "input port per measurement channel")
+                   .default_to(Value::Array{Value("in")}))
+        .param(
+            ParamSpec::strings(
+                "outputs", "estimates to output, e.g. [\"signal\", \"signal_std\", \"ramp.slope\"]")
+                .default_to(Value::Array{Value("signal")}))
+        .param(
+            ParamSpec::string(
+                "mode", "causal filter, or smoother over the whole recording (emits after the end)")
+                .default_to("filter")
+                .one_of({"filter", "smoother"}));
+}
+
+KalmanBlock::~KalmanBlock() {
+    if (time_spill_) std::fclose(time_spill_);
+}
+
+void KalmanBlock::start(StartContext& ctx) {
+    const Parameters& p = ctx.params();
+    model_ = est::model_from_value(p.value("model"));
+    m_ = model_.measurement_size();
+    n_ = model_.state_size();
+    if (ctx.input_count() != m_)
+        p.fail("inputs",
+               "the model has " + std::to_string(m_) + " measurement channel(s) but " +
+                   std::to_string(ctx.input_count()) + " input(s) are named",
+               "name one input per channel of the model");
+    const StreamInfo& in = ctx.input(0);
+    rate_ = in.sample_rate_hz;
+    t0_ = in.start_time_s;
+    irregular_ = !in.is_uniform();
+    model_.validate(1.0 / rate_);
+    smoother_mode_ = p.string("mode") == "smoother";
+
+    const Value& names = p.value("outputs");
+    for (const Value& v : names.as_array()) {
+        OutputRequest r = parse_output(v.as_string(), model_, v.where());
+        if (smoother_mode_ && (r.kind == Kind::innovation || r.kind == Kind::innovation_variance ||
+                               r.kind == Kind::nis || r.kind == Kind::log_likelihood))
+            throw ConfigError("output '" + v.as_string() +
+                                  "' is a filter diagnostic; the smoother has none",
+                              v.where(), "use mode = \"filter\" for innovations");
+        need_covariance_ = need_covariance_ || r.std_dev;
+        outputs_.push_back(r);
+    }
+    const std::string& unit = in.unit;
+    for (std::size_t o = 0; o < outputs_.size(); ++o) {
+        StreamInfo& s = ctx.output(o);
+        s.name = ctx.instance_name() + "." + names.as_array()[o].as_string();
+        const Kind k = outputs_[o].kind;
+        s.unit = k == Kind::nis || k == Kind::log_likelihood ? ""
+                 : k == Kind::innovation_variance ? (unit.empty() ? "" : "(" + unit + ")^2")
+                 : k == Kind::state               ? std::string()
+                                                  : unit;
+        s.length = in.length;
+    }
+
+    est::FilterOptions options;
+    options.dt = 1.0 / rate_;
+    options.t0 = t0_;
+    if (ctx.dry_run()) return;
+    if (smoother_mode_) {
+        est::SmootherOptions so;
+        so.scratch_folder = ctx.scratch_dir();
+        smoother_ = std::make_unique<est::RtsSmoother>(model_, options, so);
+        if (irregular_) {
+            time_spill_ = std::tmpfile();
+            if (!time_spill_)
+                throw Error("cannot create a temporary file for the smoother's timestamps");
+        }
+    } else {
+        filter_ = est::make_filter(model_, options);
+    }
+    const std::size_t c = ctx.chunk_size() * 2;
+    z_.resize(c * m_);
+    x_.resize(c * n_);
+    if (need_covariance_) p_.resize(c * n_ * n_);
+    innovation_.resize(c * m_);
+    innovation_variance_.resize(c * m_);
+    nis_.resize(c);
+    llf_.resize(c);
+    signal_.resize(c * m_);
+    signal_std_.resize(c * m_);
+    times_.resize(c);
+    h_.resize(static_cast<Eigen::Index>(m_), static_cast<Eigen::Index>(n_));
+    hs_.resize(static_cast<Eigen::Index>(m_), static_cast<Eigen::Index>(n_));
+    row_.resize(static_cast<Eigen::Index>(n_));
+}
+
+void KalmanBlock::gather(const ProcessContext& ctx, std::size_t count) {
+    for (std::size_t k = 0; k < count; ++k)
+        for (std::size_t c = 0; c < m_; ++c) z_[k * m_ + c] = ctx.in(c)[k];
+}
+
+void KalmanBlock::process(ProcessContext& ctx) {
+    const std::size_t count = ctx.in(0).size();
+    if (!smoother_mode_) {
+        gather(ctx, count);
+        est::FilterOutputs out;
+        out.state = std::span(x_).first(count * n_);
+        if (need_covariance_) out.covariance = std::span(p_).first(count * n_ * n_);
+        out.innovation = std::span(innovation_).first(count * m_);
+        out.innovation_variance = std::span(innovation_variance_).first(count * m_);
+        out.nis = std::span(nis_).first(count);
+        out.log_likelihood = std::span(llf_).first(count);
+        out.signal = std::span(signal_).first(count * m_);
+        out.signal_std = std::span(signal_std_).first(count * m_);
+        filter_->run(std::span<const double>(z_).first(count * m_), out, ctx.in_time(0));
+        for (std::size_t k = 0; k < count; ++k)
+            if (!std::isnan(nis_[k])) {
+                nis_sum_ += nis_[k];
+                llf_sum_ += llf_[k];
+                ++observed_;
+            }
+        emit(ctx, count, 0, ctx.in_position(0), ctx.in_time(0));
+        for (std::size_t o = 0; o < outputs_.size(); ++o) {
+            ctx.produce(o, count);
+            if (irregular_) std::copy_n(ctx.in_time(0).data(), count, ctx.out_time(o).data());
+        }
+        return;
+    }
+    // Smoother: forward pass while the input lasts, then the outputs after it.
+    if (count > 0) {
+        gather(ctx, count);
+        smoother_->push(std::span<const double>(z_).first(count * m_), ctx.in_time(0));
+        if (time_spill_ &&
+            std::fwrite(ctx.in_time(0).data(), sizeof(double), count, time_spill_) != count)
+            throw Error("cannot write the smoother's timestamps to a temporary file");
+    }
+    if (!ctx.end_of_input()) return;
+    if (!smoothed_) {
+        smoother_->smooth();
+        smoothed_ = true;
+        if (time_spill_) std::rewind(time_spill_);
+    }
+    const std::size_t left = static_cast<std::size_t>(smoother_->samples() - drained_);
+    std::size_t room = ctx.out(0).size();
+    for (std::size_t o = 1; o < outputs_.size(); ++o) room = std::min(room, ctx.out(o).size());
+    const std::size_t n = std::min({left, room, x_.size() / std::max<std::size_t>(n_, 1)});
+    smoother_->read(drained_, std::span(x_).first(n * n_),
+                    need_covariance_ ? std::span(p_).first(n * n_ * n_) : std::span<double>());
+    std::span<const double> times;
+    if (time_spill_) {
+        if (std::fread(times_.data(), sizeof(double), n, time_spill_) != n)
+            throw Error("cannot read the smoother's timestamps back");
+        times = std::span<const double>(times_).first(n);
+    }
+    emit(ctx, n, 0, drained_, times);
+    for (std::size_t o = 0; o < outputs_.size(); ++o) {
+        ctx.produce(o, n);
+        if (irregular_) std::copy_n(times_.data(), n, ctx.out_time(o).data());
+    }
+    drained_ += n;
+    if (drained_ == smoother_->samples()) ctx.finish_stream();
+}
+
+void KalmanBlock::emit(ProcessContext& ctx, std::size_t count, std::size_t out_offset,
+                       std::uint64_t first_index, std::span<const double> times) {
+    const auto ni = static_cast<Eigen::Index>(n_);
+    for (std::size_t k = 0; k < count; ++k) {
+        const double t =
+            times.empty() ? t0_ + static_cast<double>(first_index + k) / rate_ : times[k];
+        const Eigen::Map<const est::Vector> x(x_.data() + k * n_, ni);
+        const bool have_p = need_covariance_;
+        const Eigen::Map<const est::Matrix> p(have_p ? p_.data() + k * n_ * n_ : x_.data(),
+                                              have_p ? ni : 0, have_p ? ni : 0);
+        bool rows_ready = false;
+        auto rows = [&] {
+            if (rows_ready) return;
+            model_.measurement_matrix(t, h_);
+            model_.signal_matrix(t, hs_);
+            rows_ready = true;
+        };
+        auto value_of = [&](const est::RowVector& r, bool std_dev) {
+            return std_dev ? std::sqrt(std::max(0.0, (r * p * r.transpose())(0, 0)))
+                           : (r * x)(0, 0);
+        };
+        for (std::size_t o = 0; o < outputs_.size(); ++o) {
+            const OutputRequest& req = outputs_[o];
+            double v = 0.0;
+            switch (req.kind) {
+            case Kind::signal:
+                if (!smoother_mode_) {
+                    v = req.std_dev ? signal_std_[k * m_] : signal_[k * m_];
+                } else {
+                    rows();
+                    row_ = hs_.row(0);
+                    v = value_of(row_, req.std_dev);
+                }
+                break;
+            case Kind::noise:
+                rows();
+                row_ = h_.row(0) - hs_.row(0);
+                v = value_of(row_, req.std_dev);
+                break;
+            case Kind::measurement:
+                rows();
+                row_ = h_.row(0);
+                v = value_of(row_, req.std_dev);
+                break;
+            case Kind::component:
+                model_.contribution_row(req.index, t, 0, row_);
+                v = value_of(row_, req.std_dev);
+                break;
+            case Kind::state:
+                v = req.std_dev ? std::sqrt(std::max(0.0, p(static_cast<Eigen::Index>(req.index),
+                                                            static_cast<Eigen::Index>(req.index))))
+                                : x(static_cast<Eigen::Index>(req.index));
+                break;
+            case Kind::innovation:
+                v = innovation_[k * m_];
+                break;
+            case Kind::innovation_variance:
+                v = innovation_variance_[k * m_];
+                break;
+            case Kind::nis:
+                v = nis_[k];
+                break;
+            case Kind::log_likelihood:
+                v = llf_[k];
+                break;
+            }
+            ctx.out(o)[out_offset + k] = v;
+        }
+    }
+}
+
+void KalmanBlock::finish(FinishContext& ctx) {
+    if (observed_ == 0) return;
+    ctx.report("mean_nis", nis_sum_ / static_cast<double>(observed_));
+    ctx.report("log_likelihood", llf_sum_);
+    ctx.report("observed_samples", static_cast<double>(observed_));
+    if (filter_) ctx.report("discretizations", static_cast<double>(filter_->discretizations()));
+}
+
+std::vector<std::string> KalmanBlock::summary() const {
+    std::vector<std::string> lines{std::to_string(n_) + " states, " + std::to_string(m_) +
+                                   " measurement channel(s), " +
+                                   (smoother_mode_ ? "RTS smoother" : "filter") +
+                                   (irregular_ ? ", discretized per actual time step" : "")};
+    std::string states;
+    for (const auto& s : model_.state_names()) states += (states.empty() ? "" : ", ") + s;
+    lines.push_back("states: " + states);
+    return lines;
+}
+
+} // namespace sensorflow::estimators

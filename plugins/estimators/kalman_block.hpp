@@ -1,0 +1,51 @@
+// `kalman`: the linear Kalman filter (or RTS smoother) over a model written as signal and noise
+// components (the paper's section 3.2). On irregular streams the model is discretized for each
+// actual time step (cached), and a NaN measurement means prediction only.
+#pragma once
+
+#include "estimate_outputs.hpp"
+
+#include <sensorflow/estimation/kalman_filter.hpp>
+#include <sensorflow/estimation/rts_smoother.hpp>
+#include <sensorflow/sdk.hpp>
+
+#include <cstdio>
+#include <memory>
+
+namespace sensorflow::estimators {
+
+class KalmanBlock final : public Block {
+public:
+    static BlockSpec spec();
+    ~KalmanBlock() override;
+    void start(StartContext& ctx) override;
+    void process(ProcessContext& ctx) override;
+    void finish(FinishContext& ctx) override;
+    std::vector<std::string> summary() const override;
+
+private:
+    void gather(const ProcessContext& ctx, std::size_t count);
+    void emit(ProcessContext& ctx, std::size_t count, std::size_t out_offset,
+              std::uint64_t first_index, std::span<const double> times);
+
+    estimation::Model model_;
+    std::unique_ptr<estimation::Filter> filter_;
+    std::unique_ptr<estimation::RtsSmoother> smoother_;
+    std::vector<OutputRequest> outputs_;
+    bool need_covariance_ = false, smoother_mode_ = false, irregular_ = false;
+    double rate_ = 1.0, t0_ = 0.0;
+    std::size_t n_ = 0, m_ = 0;
+    // Per-chunk scratch, sized at start.
+    std::vector<double> z_, x_, p_, innovation_, innovation_variance_, nis_, llf_, signal_,
+        signal_std_, times_;
+    estimation::Matrix h_, hs_;
+    estimation::RowVector row_;
+    // Smoother: timestamps of irregular input wait in a temporary file until the backward pass.
+    std::FILE* time_spill_ = nullptr;
+    std::uint64_t drained_ = 0;
+    bool smoothed_ = false;
+    double nis_sum_ = 0.0, llf_sum_ = 0.0;
+    std::uint64_t observed_ = 0;
+};
+
+} // namespace sensorflow::estimators

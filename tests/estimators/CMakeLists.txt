@@ -1,0 +1,7 @@
+sensorflow_add_test(estimators_tests SOURCES test_kalman_block.cpp ../runtime/graph_test_support.cpp
+  LIBRARIES sensorflow::runtime)
+target_include_directories(estimators_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/runtime)
+target_compile_definitions(estimators_tests PRIVATE
+  SENSORFLOW_TEST_PLUGIN_DIR="${SENSORFLOW_BUILD_PLUGIN_DIR}"
+  SENSORFLOW_PROBE_PLUGIN_DIR="${SENSORFLOW_BUILD_PLUGIN_DIR}")
+add_dependencies(estimators_tests estimators sources sinks arithmetic)
