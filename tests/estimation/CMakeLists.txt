@@ -9,7 +9,9 @@ sensorflow_add_test(estimation_tests
     test_filter_statistics.cpp
     test_ekf.cpp
     test_smoother.cpp
+    filter_instantiations.cpp
   LIBRARIES sensorflow::sdk tomlplusplus::tomlplusplus)
+target_compile_definitions(estimation_tests PRIVATE SENSORFLOW_ESTIMATION_FILTERS_ELSEWHERE)
 
 # Its own executable: EIGEN_RUNTIME_NO_MALLOC changes Eigen's inline allocation functions, which
 # must not be mixed with other translation units' copies.

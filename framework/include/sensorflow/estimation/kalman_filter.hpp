@@ -254,9 +254,21 @@ std::unique_ptr<Filter> make_sized_filter(const Model& model, const FilterOption
 
 /// Validates the model at period options.dt (ConfigError naming the offending matrix) and builds
 /// the filter: fixed-size for 1..8 states, dynamic above.
+///
+/// Each translation unit that calls it compiles all nine filter sizes. A program with many such
+/// units may define SENSORFLOW_ESTIMATION_FILTERS_ELSEWHERE in all of them and compile the
+/// definition once, in one unit that also defines SENSORFLOW_ESTIMATION_DEFINE_FILTERS.
+#if defined(SENSORFLOW_ESTIMATION_FILTERS_ELSEWHERE) && !defined(SENSORFLOW_ESTIMATION_DEFINE_FILTERS)
+std::unique_ptr<Filter> make_filter(const Model& model, const FilterOptions& options = {});
+#else
+#if defined(SENSORFLOW_ESTIMATION_FILTERS_ELSEWHERE)
+std::unique_ptr<Filter> make_filter(const Model& model, const FilterOptions& options = {}) {
+#else
 inline std::unique_ptr<Filter> make_filter(const Model& model, const FilterOptions& options = {}) {
+#endif
     model.validate(options.dt);
     return detail::make_sized_filter<1>(model, options);
 }
+#endif
 
 } // namespace sensorflow::estimation
