@@ -17,6 +17,7 @@
 #include <sensorflow/estimation/model_toml.hpp>
 #include <sensorflow/estimation/simulator.hpp>
 #include <sensorflow/sdk.hpp>
+#include <sensorflow/simulated_recording.hpp>
 
 #include <cmath>
 #include <cstdint>
@@ -27,41 +28,19 @@
 
 namespace sensorflow::simulators {
 
-/// Parameters every simulator here takes.
+/// Parameters every simulator here takes (the SDK's, at 10 Hz by default).
 inline BlockSpec simulator_spec(std::string type, std::string doc) {
-    return BlockSpec(std::move(type), std::move(doc))
-        .output("out", "simulated measurement z_k = H x_k + v_k")
-        .param(ParamSpec::real("sample_rate_hz", "sample rate; the model is discretized for "
-                                                 "dt = 1 / sample_rate_hz")
-                   .in_unit("Hz")
-                   .default_to(10.0)
-                   .above(0))
-        .param(ParamSpec::real("duration_s", "length of the recording (or give samples)")
-                   .in_unit("s")
-                   .above(0))
-        .param(ParamSpec::integer("samples", "number of samples (or give duration_s)").at_least(1))
-        .param(ParamSpec::string("unit", "unit of the signal, e.g. \"deg/s\"").default_to(""))
-        .param(ParamSpec::string("name", "name of the stream").default_to(""))
-        .param(ParamSpec::integer("seed", "random seed (same seed, same samples)")
-                   .default_to(1)
-                   .at_least(0));
+    return sensorflow::simulator_spec(std::move(type), std::move(doc),
+                                      "simulated measurement z_k = H x_k + v_k", 10.0);
 }
 
 class ModelSimulatorBase : public Block {
 public:
     void start(StartContext& ctx) final {
         const Parameters& p = ctx.params();
-        const double rate = p.real("sample_rate_hz");
-        if (p.has("duration_s") && p.has("samples"))
-            p.fail("samples", "give either duration_s or samples, not both");
-        if (p.has("samples"))
-            length_ = static_cast<std::uint64_t>(p.integer("samples"));
-        else if (p.has("duration_s"))
-            length_ = static_cast<std::uint64_t>(std::llround(p.real("duration_s") * rate));
-        else
-            p.fail("duration_s", "the length of the simulated recording is not given",
-                   "add duration_s = ... (seconds) or samples = ...");
-        if (length_ == 0) p.fail("duration_s", "the recording would have no sample");
+        const SimulatedRecording recording = start_simulated_recording(ctx);
+        const double rate = recording.sample_rate_hz;
+        length_ = recording.length;
         const estimation::Model model = estimation::model_from_value(model_value(p));
         if (model.measurement_size() != 1)
             throw ConfigError("a simulator source has one output, but the model has " +
@@ -69,11 +48,6 @@ public:
                               p.block_location(), "simulate one channel per source block");
         // Validates Q, R and P0 for this dt (ConfigError at the offending component).
         simulator_.emplace(model, 1.0 / rate, static_cast<std::uint64_t>(p.integer("seed")));
-        StreamInfo& out = ctx.output(0);
-        out.sample_rate_hz = rate;
-        out.unit = p.string("unit");
-        out.name = p.string("name").empty() ? ctx.instance_name() : p.string("name");
-        out.length = length_;
         states_ = model.state_size();
     }
 

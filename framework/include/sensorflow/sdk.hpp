@@ -4,4 +4,5 @@
 #include "sensorflow/block.hpp"
 #include "sensorflow/output_file.hpp"
 #include "sensorflow/plugin.hpp"
+#include "sensorflow/simulated_recording.hpp"
 #include "sensorflow/version.hpp"
