@@ -246,27 +246,6 @@ private:
 
 namespace detail_allan {
 
-// As allan_deviation(): least-squares log-log slope over +-2 neighbours.
-inline std::vector<double> local_slopes(const std::vector<AllanPoint>& points) {
-    std::vector<double> slopes(points.size(), std::numeric_limits<double>::quiet_NaN());
-    for (std::size_t k = 0; k < points.size(); ++k) {
-        const std::size_t lo = k < 2 ? 0 : k - 2;
-        const std::size_t hi = std::min(points.size() - 1, k + 2);
-        if (hi == lo) continue;
-        double su = 0, sv = 0, suu = 0, suv = 0;
-        const auto count = static_cast<double>(hi - lo + 1);
-        for (std::size_t i = lo; i <= hi; ++i) {
-            const double u = std::log(points[i].tau_s), v = std::log(points[i].variance);
-            su += u;
-            sv += v;
-            suu += u * u;
-            suv += u * v;
-        }
-        slopes[k] = (count * suv - su * sv) / (count * suu - su * su);
-    }
-    return slopes;
-}
-
 inline std::vector<PowerLawNoise> plausible_noises(PowerLawNoise noise) {
     using P = PowerLawNoise;
     switch (noise) {
@@ -316,7 +295,7 @@ inline AllanCurve AllanSink::make_curve(AllanKind kind) const {
         pt.deviation = std::sqrt(pt.variance);
         curve.points.push_back(pt);
     }
-    const auto slopes = detail_allan::local_slopes(curve.points);
+    const auto slopes = local_slopes(curve.points);
     for (std::size_t k = 0; k < curve.points.size(); ++k) {
         AllanPoint& pt = curve.points[k];
         pt.noise = std::isfinite(slopes[k]) ? noise_from_allan_variance_slope(slopes[k])

@@ -138,28 +138,6 @@ const char* kind_name(AllanKind kind) {
     return "Allan deviation";
 }
 
-// Local log-log slope of the variance curve: least-squares line through the point and up to two
-// neighbours on each side (a single pair of noisy end points easily fakes a slope of -2).
-std::vector<double> local_slopes(const std::vector<AllanPoint>& points) {
-    std::vector<double> slopes(points.size(), std::numeric_limits<double>::quiet_NaN());
-    for (std::size_t k = 0; k < points.size(); ++k) {
-        const std::size_t lo = k < 2 ? 0 : k - 2;
-        const std::size_t hi = std::min(points.size() - 1, k + 2);
-        if (hi == lo) continue;
-        double su = 0, sv = 0, suu = 0, suv = 0;
-        const auto count = static_cast<double>(hi - lo + 1);
-        for (std::size_t i = lo; i <= hi; ++i) {
-            const double u = std::log(points[i].tau_s), v = std::log(points[i].variance);
-            su += u;
-            sv += v;
-            suu += u * u;
-            suv += u * v;
-        }
-        slopes[k] = (count * suv - su * sv) / (count * suu - su * su);
-    }
-    return slopes;
-}
-
 // Neighbours on the slope scale of a noise type; white and flicker phase noise share a slope.
 std::vector<PowerLawNoise> plausible_noises(PowerLawNoise noise) {
     switch (noise) {
@@ -284,6 +262,26 @@ AllanCurve allan_deviation(std::span<const double> rate, double sample_rate_hz,
         point.deviation_high = std::sqrt(interval.high);
     }
     return curve;
+}
+
+std::vector<double> local_slopes(const std::vector<AllanPoint>& points) {
+    std::vector<double> slopes(points.size(), std::numeric_limits<double>::quiet_NaN());
+    for (std::size_t k = 0; k < points.size(); ++k) {
+        const std::size_t lo = k < 2 ? 0 : k - 2;
+        const std::size_t hi = std::min(points.size() - 1, k + 2);
+        if (hi == lo) continue;
+        double su = 0, sv = 0, suu = 0, suv = 0;
+        const auto count = static_cast<double>(hi - lo + 1);
+        for (std::size_t i = lo; i <= hi; ++i) {
+            const double u = std::log(points[i].tau_s), v = std::log(points[i].variance);
+            su += u;
+            sv += v;
+            suu += u * u;
+            suv += u * v;
+        }
+        slopes[k] = (count * suv - su * sv) / (count * suu - su * su);
+    }
+    return slopes;
 }
 
 } // namespace sensorflow::identification

@@ -73,6 +73,10 @@ std::size_t clusters_per_term(AllanKind kind);
 /// record is too short for even m = 1 (or for a requested explicit size).
 std::vector<std::size_t> cluster_sizes(std::size_t sample_count, const AllanOptions& options);
 
+/// Local log-log slope of a variance curve at each point: least-squares line through the point
+/// and up to two neighbours on each side (a single pair of noisy end points easily fakes -2).
+std::vector<double> local_slopes(const std::vector<AllanPoint>& points);
+
 /// The deviation curve of `rate` sampled at `sample_rate_hz`. Throws DataError for NaN samples
 /// (naming the first), constant or too-short records; ConfigError for bad options.
 AllanCurve allan_deviation(std::span<const double> rate, double sample_rate_hz,
