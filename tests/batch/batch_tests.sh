@@ -71,9 +71,12 @@ kill -9 $pid 2>/dev/null
 wait $pid 2>/dev/null
 done_before=$(ls killed/*/.sensorflow-run.toml 2>/dev/null | wc -l)
 [[ $done_before -ge 1 && $done_before -lt 12 ]] || fail "the kill did not land half way ($done_before of 12 complete)"
-# A killed run leaves temporaries, never a complete-looking output without its marker.
+# A killed run leaves temporaries, never a half-written output: whatever carries an output's name is
+# whole. The kill may land between an output's rename and its run's marker; that run is simply redone.
 for d in killed/*/; do
-  [[ -f $d/scaled.csv && ! -f $d/.sensorflow-run.toml ]] && fail "$d has an output but no completion marker"
+  name=$(basename "$d")
+  [[ -f $d/scaled.csv ]] && ! cmp -s "$d/scaled.csv" "reference/$name/scaled.csv" && fail "$d/scaled.csv is half-written"
+  [[ -f $d/.sensorflow-run.toml && ! -f $d/scaled.csv ]] && fail "$d has a completion marker but no output"
 done
 "$sf" batch graph.toml --inputs 'in/big*.csv' -j 2 --out killed --resume -q >/dev/null 2>&1 || fail "resume failed"
 resumed=$(grep -c ',resumed,' killed/summary.csv)
