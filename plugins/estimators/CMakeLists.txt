@@ -1,1 +1,1 @@
-sensorflow_add_plugin(estimators SOURCES estimators_plugin.cpp kalman_block.cpp)
+sensorflow_add_plugin(estimators SOURCES estimators_plugin.cpp kalman_block.cpp pseudo_model_block.cpp)
