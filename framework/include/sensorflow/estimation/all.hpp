@@ -1,7 +1,6 @@
 // Everything of the estimation library in one include: structural state-space models, their
 // discretization, the linear Kalman filter and RTS smoother, the EKF, the pseudo-model EKF, the
-// model-file syntax and a
-// simulator.
+// model-file syntax and a simulator.
 #pragma once
 
 #include "sensorflow/estimation/autodiff_jacobian.hpp"
