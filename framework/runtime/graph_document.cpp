@@ -5,6 +5,7 @@
 
 #include <toml++/toml.h>
 
+#include <algorithm>
 #include <cctype>
 #include <fstream>
 #include <sstream>
@@ -278,6 +279,33 @@ void set_parameter(BlockEntry& entry, ParamEntry param) {
     entry.params.push_back(std::move(param));
 }
 
+// An included file's table merges into the graph's table of the same name, key by key (tables
+// recursively), so that `[blocks.kf.model] noise = [...]` from an identification sets the model's
+// noise and keeps the signal components the graph states. Any other value replaces.
+Value merged(const Value& base, const Value& update) {
+    if (base.kind() != Value::Kind::table || update.kind() != Value::Kind::table) return update;
+    Value::Table out = base.as_table();
+    for (const auto& [key, value] : update.as_table()) {
+        auto it =
+            std::find_if(out.begin(), out.end(), [&](const auto& e) { return e.first == key; });
+        if (it == out.end())
+            out.emplace_back(key, value);
+        else
+            it->second = merged(it->second, value);
+    }
+    return Value(std::move(out), update.where());
+}
+
+void merge_parameter(BlockEntry& entry, ParamEntry param) {
+    for (ParamEntry& p : entry.params)
+        if (p.name == param.name) {
+            param.value = merged(p.value, param.value);
+            p = std::move(param);
+            return;
+        }
+    entry.params.push_back(std::move(param));
+}
+
 std::vector<std::string> block_names(const GraphDocument& doc) {
     std::vector<std::string> names;
     for (const BlockEntry& b : doc.blocks) names.push_back(b.name);
@@ -328,8 +356,8 @@ void merge_fragment(GraphDocument& doc, const fs::path& path, const SourceLocati
                               "an included file sets parameters, not block types");
                     continue;
                 }
-                set_parameter(*entry, {std::string(pkey.str()), location_of(pkey.source(), name),
-                                       to_value(pnode, name), false, path.parent_path()});
+                merge_parameter(*entry, {std::string(pkey.str()), location_of(pkey.source(), name),
+                                         to_value(pnode, name), false, path.parent_path()});
             }
         }
     }
