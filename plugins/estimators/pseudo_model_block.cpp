@@ -68,6 +68,16 @@ BlockSpec PseudoModelBlock::spec() {
         .param(ParamSpec::real("signal_initial_variance",
                                "its variance (default: the model's default_initial_variance)")
                    .at_least(0))
+        .param(ParamSpec::real("adaptive_gate",
+                               "beyond the paper: NIS above which a sample is taken as a change "
+                               "of the signal and updated with adaptive_signal_variance (e.g. "
+                               "10.83, chi-square 99.9%); 0: off")
+                   .at_least(0)
+                   .default_to(0.0))
+        .param(ParamSpec::real("adaptive_signal_variance",
+                               "the signal's process noise per step when the gate opens (unit^2)")
+                   .at_least(0)
+                   .default_to(0.0))
         .param(ParamSpec::string("noise_correlation",
                                  "modelled (correct), or ignored (the naive filter, for "
                                  "comparison: it double-counts the measurement noise)")
@@ -128,6 +138,8 @@ void PseudoModelBlock::start(StartContext& ctx) {
         options_.signal_initial_variance = p.real("signal_initial_variance");
     if (p.has("measurement_variance"))
         options_.measurement_variance = p.real("measurement_variance");
+    options_.adaptive_gate = p.real("adaptive_gate");
+    options_.adaptive_signal_variance = p.real("adaptive_signal_variance");
     options_.correlation = p.string("noise_correlation") == "ignored"
                                ? est::NoiseCorrelation::ignored
                                : est::NoiseCorrelation::modelled;
@@ -224,6 +236,8 @@ void PseudoModelBlock::finish(FinishContext& ctx) {
     ctx.report("observed_samples", static_cast<double>(observed_));
     ctx.report("final_sensitivity", filter_->state()(0));
     if (irregular_) ctx.report("discretizations", static_cast<double>(filter_->discretizations()));
+    if (options_.adaptive_gate > 0.0)
+        ctx.report("adaptations", static_cast<double>(filter_->adaptations()));
 }
 
 std::vector<std::string> PseudoModelBlock::summary() const {

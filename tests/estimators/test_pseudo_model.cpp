@@ -13,6 +13,7 @@
 #include <cmath>
 #include <fstream>
 #include <functional>
+#include <iomanip>
 #include <random>
 #include <sstream>
 
@@ -371,4 +372,127 @@ type = "pseudo_model_ekf"
         CHECK(all.find(c.message) != std::string::npos);
         CHECK(d.items().front().where.line == c.line);
     }
+}
+
+TEST_CASE("pseudo_model_ekf on a recording's own irregular time steps, with a gap") {
+    // The block on a CSV with a time column must equal the library given the same timestamps:
+    // the stream's times reach the filter, which discretizes its offset model per actual step.
+    const auto dir = temp_folder();
+    std::ostringstream csv;
+    csv << "time_s,z\n";
+    std::vector<double> t, z;
+    std::mt19937_64 rng(5);
+    std::normal_distribution<double> noise(0.0, 0.05);
+    double now = 0.0;
+    for (int i = 0; i < 400; ++i) {
+        now += (i % 3 == 0) ? 0.02 : 0.01;
+        if (i == 200) now += 0.5; // a dropped stretch
+        t.push_back(now);
+        z.push_back(i >= 100 && i < 110 ? std::nan("") : (i > 250 ? 1.0 : 0.0) + noise(rng));
+        csv << std::setprecision(17) << now << ',';
+        if (!std::isnan(z.back())) csv << z.back();
+        csv << '\n';
+    }
+    write_file(dir / "irregular.csv", csv.str());
+    const char* offset =
+        R"({ type = "gauss_markov", name = "gm", tau_s = 2.0, sigma = 0.1 }, { type = "random_walk", name = "rw", q = 1e-4 })";
+    const std::string g = std::string(R"(
+[graph]
+connections = ["src.z -> ekf.in", "ekf.signal -> f.signal", "ekf.rw -> f.rw"]
+[blocks.src]
+type = "csv_source"
+path = "irregular.csv"
+columns = ["z"]
+time_column = "time_s"
+[blocks.ekf]
+type = "pseudo_model_ekf"
+outputs = ["signal", "rw"]
+signal_q = 0.5
+measurement_variance = 2.5e-3
+model = { noise = [ )") + offset +
+                          R"( ] }
+[blocks.f]
+type = "csv_sink"
+path = "out.csv"
+columns = ["signal", "rw"]
+)";
+    const auto o = run_graph(g, {}, 7, false, dir);
+    REQUIRE_MESSAGE(o.valid, o.diagnostics.format());
+    REQUIRE_MESSAGE(o.error.empty(), o.error);
+    const auto rows = read_csv_numbers(dir / "out.csv");
+    REQUIRE(rows.size() == 400);
+
+    est::PseudoModelOptions opt;
+    opt.dt = 0.01; // the stream's nominal period (its median step): the step into the first sample
+    opt.signal_q = 0.5;
+    opt.measurement_variance = 2.5e-3;
+    const est::Model model = offset_model(offset);
+    auto filter = est::make_pseudo_model_filter(model, opt);
+    std::vector<double> state(400 * 4);
+    filter->run(z, {.state = state}, t);
+    double worst = 0;
+    for (std::size_t i = 0; i < 400; ++i) {
+        CHECK(rows[i][0] == doctest::Approx(t[i]).epsilon(1e-12));
+        worst = std::max(worst, std::abs(rows[i][1] - state[i * 4 + 3]));
+        worst = std::max(worst, std::abs(rows[i][2] - state[i * 4 + 2]));
+    }
+    CHECK(worst < 1e-9);
+    // Steps 0.01, 0.02 and 0.51 s, whatever their last bits: three discretizations.
+    CHECK(figure(o.result, "ekf", "discretizations") == 3);
+}
+
+TEST_CASE("the innovation-gated pseudo-model follows a step at once and attenuates as the fixed one") {
+    // A step of 1 at sample 3000 through the paper's ARMA offset; a fixed filter tuned for
+    // attenuation (small signal noise) against the same filter with an adaptive gate.
+    const std::size_t count = 6000, step_at = 3000;
+    std::mt19937_64 rng(3);
+    std::normal_distribution<double> unit(0.0, 1.0);
+    est::Vector b = est::Vector::Zero(2);
+    est::Matrix phi(2, 2);
+    phi << 1.0, 1.0, -0.5, 0.0;
+    est::Vector g(2);
+    g << 1.1, -0.5;
+    std::vector<double> z(count), truth(count);
+    for (int i = 0; i < 100; ++i) b = phi * b + g * 0.1 * unit(rng);
+    for (std::size_t i = 0; i < count; ++i) {
+        truth[i] = i >= step_at ? 1.0 : 0.0;
+        z[i] = truth[i] + b(0);
+        b = phi * b + g * 0.1 * unit(rng);
+    }
+    const est::Model model = offset_model(paper_arma);
+    struct Figures {
+        double static_rms;   // error before the step, after the start-up
+        std::size_t rise;    // samples from the step until the estimate stays above 0.9
+        std::size_t adapted; // samples the gate opened on
+    };
+    auto run = [&](double gate) {
+        est::PseudoModelOptions o;
+        o.signal_variance_per_step = 1e-5;
+        o.measurement_variance = 1e-4;
+        o.adaptive_gate = gate;
+        o.adaptive_signal_variance = 1.0;
+        auto f = est::make_pseudo_model_filter(model, o);
+        std::vector<double> sig(count);
+        f->run(z, {.signal = sig});
+        double e2 = 0;
+        for (std::size_t i = 500; i < step_at; ++i) e2 += (sig[i] - truth[i]) * (sig[i] - truth[i]);
+        std::size_t settled = count;
+        for (std::size_t i = count; i-- > step_at;)
+            if (sig[i] < 0.9) {
+                settled = i + 1;
+                break;
+            }
+        return Figures{std::sqrt(e2 / static_cast<double>(step_at - 500)),
+                       (settled == count ? step_at : settled) - step_at, f->adaptations()};
+    };
+    const Figures fixed = run(0.0);
+    const Figures adaptive = run(chi2_quantile(1.0, 3.0902323061678132)); // ~99.9% gate
+    MESSAGE("fixed: static RMS " << fixed.static_rms << ", rise " << fixed.rise
+                                 << " samples; adaptive: static RMS " << adaptive.static_rms
+                                 << ", rise " << adaptive.rise << " samples, gate opened "
+                                 << adaptive.adapted << " times");
+    CHECK(fixed.adapted == 0);
+    CHECK(adaptive.adapted >= 1);
+    CHECK(adaptive.static_rms < 1.1 * fixed.static_rms);
+    CHECK(5 * adaptive.rise <= fixed.rise);
 }

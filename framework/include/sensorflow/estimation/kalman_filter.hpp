@@ -213,7 +213,7 @@ public:
 
 private:
     void load_transition(double dt) {
-        if (dt == loaded_dt_) return;
+        if (std::abs(dt - loaded_dt_) <= DiscretizationCache::same_period * dt) return;
         const DiscretizationCache::Entry& e = cache_.get(dt);
         core_.phi() = e.phi;
         core_.q() = e.q;
@@ -258,7 +258,8 @@ std::unique_ptr<Filter> make_sized_filter(const Model& model, const FilterOption
 /// Each translation unit that calls it compiles all nine filter sizes. A program with many such
 /// units may define SENSORFLOW_ESTIMATION_FILTERS_ELSEWHERE in all of them and compile the
 /// definition once, in one unit that also defines SENSORFLOW_ESTIMATION_DEFINE_FILTERS.
-#if defined(SENSORFLOW_ESTIMATION_FILTERS_ELSEWHERE) && !defined(SENSORFLOW_ESTIMATION_DEFINE_FILTERS)
+#if defined(SENSORFLOW_ESTIMATION_FILTERS_ELSEWHERE) &&                                            \
+    !defined(SENSORFLOW_ESTIMATION_DEFINE_FILTERS)
 std::unique_ptr<Filter> make_filter(const Model& model, const FilterOptions& options = {});
 #else
 #if defined(SENSORFLOW_ESTIMATION_FILTERS_ELSEWHERE)

@@ -23,6 +23,12 @@
 // double-counts the noise, and tests show its NIS and its covariance disagree with the errors it
 // makes.
 //
+// Adaptation (beyond the paper, whose conclusion asks for adaptive models): with an adaptive gate,
+// a sample whose innovation is improbable under the nominal noise (NIS above the gate) is taken
+// as a change of the signal, and its update uses a larger signal process noise. The static
+// attenuation stays that of the fixed filter (the gate rarely opens on noise), the response to a
+// step is fast.
+//
 // When z_k is missing there is nothing to decorrelate with: the prediction is the random walk
 // a_{k+1} = a_k with process noise q_a + R / k^2. The first sample has no previous measurement
 // either, and starts from the signal's initial mean and variance.
@@ -68,6 +74,11 @@ struct PseudoModelOptions {
     /// R; default: the white-noise components of the offset model.
     std::optional<double> measurement_variance{};
     NoiseCorrelation correlation = NoiseCorrelation::modelled;
+    /// Innovation-gated adaptation (beyond the paper): a sample whose NIS under the nominal noise
+    /// exceeds this gate is taken as a change of the signal, and its update uses the signal
+    /// process noise `adaptive_signal_variance` instead. 0: off.
+    double adaptive_gate = 0.0;
+    double adaptive_signal_variance = 0.0; ///< per step, unit^2
     std::size_t cache_size = 4; ///< distinct sample periods kept discretized (irregular streams)
 };
 
@@ -98,6 +109,8 @@ public:
     virtual const Model& offset_model() const = 0;
     virtual double measurement_variance() const = 0;
     virtual std::size_t discretizations() const = 0;
+    /// Samples whose update used the adaptive signal noise (PseudoModelOptions::adaptive_gate).
+    virtual std::size_t adaptations() const = 0;
     /// State names: "sensitivity", the offset model's "component.state"s, "signal".
     std::vector<std::string> state_names() const {
         std::vector<std::string> names{"sensitivity"};
@@ -178,6 +191,7 @@ public:
     const Model& offset_model() const override { return model_; }
     double measurement_variance() const override { return r_; }
     std::size_t discretizations() const override { return cache_.computations(); }
+    std::size_t adaptations() const override { return adaptations_; }
 
     void reset() {
         x_ = x0_;
@@ -249,6 +263,16 @@ public:
                     throw ProcessingError("sample " + std::to_string(sample) +
                                           ": the pseudo-model's innovation variance is " +
                                           std::to_string(s) + " (the filter diverged)");
+                if (options_.adaptive_gate > 0.0 &&
+                    innovation * innovation > options_.adaptive_gate * s &&
+                    options_.adaptive_signal_variance > q_a_) {
+                    // P_aa += extra changes P H' only in its signal entry, and S by extra H_a^2.
+                    const double extra = options_.adaptive_signal_variance - q_a_;
+                    p_(a, a) += extra;
+                    pht_(a) += extra * h_(a);
+                    s += extra * h_(a) * h_(a);
+                    ++adaptations_;
+                }
                 x_.noalias() += pht_ * (innovation / s);
                 const double inv_s = 1.0 / s;
                 for (Eigen::Index j = 0; j < n_; ++j)
@@ -275,7 +299,7 @@ public:
 
 private:
     void load_transition(double dt) {
-        if (dt == loaded_dt_) return;
+        if (std::abs(dt - loaded_dt_) <= DiscretizationCache::same_period * dt) return;
         if (no_ > 0) {
             const DiscretizationCache::Entry& e = cache_.get(dt);
             f_ss_.block(1, 1, no_, no_) = e.phi;
@@ -373,7 +397,7 @@ private:
     Matrix h_dyn_;
     Eigen::Matrix<double, N, 1> h_, pht_;
     double loaded_dt_ = std::numeric_limits<double>::quiet_NaN();
-    std::size_t samples_ = 0;
+    std::size_t samples_ = 0, adaptations_ = 0;
     double last_t_ = 0.0, prev_z_ = 0.0;
     bool have_last_t_ = false, have_prev_z_ = false;
 };
@@ -433,6 +457,14 @@ inline std::unique_ptr<PseudoModelFilter> make_pseudo_model_filter(const Model& 
     if (!std::isfinite(o.signal_initial))
         throw ConfigError("the signal's initial value must be finite", where);
     if (o.signal_initial_variance) non_negative(*o.signal_initial_variance, "the signal's P0");
+    non_negative(o.adaptive_gate, "the adaptive gate");
+    non_negative(o.adaptive_signal_variance, "the adaptive signal variance");
+    if (o.adaptive_gate > 0.0 && !(o.adaptive_signal_variance > o.signal_variance_per_step))
+        throw ConfigError("an adaptive gate needs an adaptive signal variance larger than the "
+                          "signal's process noise",
+                          where,
+                          "set adaptive_signal_variance, e.g. to the square of the "
+                          "largest change expected in one step");
     const double r =
         o.measurement_variance ? *o.measurement_variance : offset.measurement_covariance()(0, 0);
     if (!(r > 0.0) || !std::isfinite(r))
