@@ -275,7 +275,8 @@ TEST_CASE("polyfit recovers the chamber offset of graphs/calibration within its 
         const auto& r = o.result;
         CHECK(figure(r, "fit", "order") == 2);
         CHECK(figure(r, "fit", "samples") == 36001);
-        CHECK(figure(r, "fit", "residual_rms") == doctest::Approx(0.05).epsilon(0.02));
+        // Relative: the rms of n = 36001 samples has a relative standard error 1/sqrt(2n) = 0.4%.
+        CHECK(figure(r, "fit", "residual_rms") == doctest::Approx(0.05).epsilon(0.02).scale(0));
         for (int i = 0; i < 3; ++i) {
             const double c = figure(r, "fit", "offset_" + std::to_string(i));
             const double se = figure(r, "fit", "offset_se_" + std::to_string(i));
@@ -404,7 +405,8 @@ TEST_CASE("round trip: simulate -> fit -> correct leaves a residual bias below t
         const double mean = figure(run.result, "residual", "mean");
         const double sd = figure(run.result, "residual", "std");
         CHECK(n == 36001);
-        CHECK(sd == doctest::Approx(0.05).epsilon(0.02));
+        // Relative: 5 standard errors (1/sqrt(2n) = 0.4%) of the sample standard deviation.
+        CHECK(sd == doctest::Approx(0.05).epsilon(0.02).scale(0));
         CHECK(std::abs(mean) < 4.0 * 0.05 / std::sqrt(n)); // below the noise floor of the mean
     }
     // Without correction the same signal has a bias of about 0.5 deg/s: the test can fail.

@@ -55,12 +55,13 @@ TEST_CASE("Gauss-Markov paper form is the literal x+ = e^-a x + a sqrt(1 - e^-2a
         const Discretization d = discretize(gm, dt);
         CHECK(d.phi(0, 0) == std::exp(-alpha));
         const double g = alpha * std::sqrt(1.0 - std::exp(-2.0 * alpha));
-        CHECK(d.q(0, 0) == doctest::Approx(g * g).epsilon(1e-14));
+        CHECK(d.q(0, 0) == doctest::Approx(g * g).epsilon(1e-14).scale(0));
     }
     CHECK(gm.noise_input(1.0)(0, 0) ==
-          doctest::Approx(alpha * std::sqrt(1.0 - std::exp(-2.0 * alpha))));
+          doctest::Approx(alpha * std::sqrt(1.0 - std::exp(-2.0 * alpha))).scale(0));
     // Stationary variance of that recursion: g^2 / (1 - e^-2a) = alpha^2.
-    CHECK(gm.initial_covariance(1.0, 1e6)(0, 0) == doctest::Approx(alpha * alpha).epsilon(1e-10));
+    CHECK(gm.initial_covariance(1.0, 1e6)(0, 0) ==
+          doctest::Approx(alpha * alpha).epsilon(1e-10).scale(0));
     CHECK_THROWS_AS(GaussMarkov::paper(0.0), ConfigError);
     CHECK_THROWS_AS(GaussMarkov::physical(-1.0, 1.0), ConfigError);
 }
@@ -136,7 +137,7 @@ TEST_CASE("ARMA: the paper's explicit matrices have poles 0.5 +- 0.5i and a zero
     const Arma spelled = Arma::from_poles_zeros({{0.5, 0.5}}, {{0.5 / 1.1, 0.0}}, 0.01);
     const double v_paper = paper.initial_covariance(1.0, 0.0)(0, 0);
     const double v_spelled = spelled.initial_covariance(1.0, 0.0)(0, 0);
-    CHECK(v_paper == doctest::Approx(1.1 * 1.1 * v_spelled).epsilon(1e-12));
+    CHECK(v_paper == doctest::Approx(1.1 * 1.1 * v_spelled).epsilon(1e-12).scale(0));
 }
 
 TEST_CASE("ARMA(1,1) stationary variance matches sigma^2 (1 + 2ab + b^2) / (1 - a^2)") {
@@ -166,7 +167,7 @@ TEST_CASE("sinusoid: time-varying H row and amplitude random walk") {
     free_phase.output_row(0.1, h);
     CHECK(h(0) == doctest::Approx(std::sin(2 * std::numbers::pi * 0.2)));
     CHECK(h(1) == doctest::Approx(std::cos(2 * std::numbers::pi * 0.2)));
-    CHECK(discretize(free_phase, 0.5).q(1, 1) == doctest::Approx(5e-4));
+    CHECK(discretize(free_phase, 0.5).q(1, 1) == doctest::Approx(5e-4).scale(0));
     const Sinusoid known_phase(2.0, {}, 0.3);
     RowVector h1(1);
     known_phase.output_row(0.1, h1);
@@ -188,8 +189,8 @@ TEST_CASE("continuous state space and Lyapunov: a damped oscillator's stationary
     const ContinuousStateSpace osc(f, l, Matrix::Constant(1, 1, qc), h, true);
     for (double dt : {0.01, 0.3}) {
         const Matrix p = osc.initial_covariance(dt, 0.0);
-        CHECK(p(0, 0) == doctest::Approx(qc / (4 * z * w * w * w)).epsilon(1e-9));
-        CHECK(p(1, 1) == doctest::Approx(qc / (4 * z * w)).epsilon(1e-9));
+        CHECK(p(0, 0) == doctest::Approx(qc / (4 * z * w * w * w)).epsilon(1e-9).scale(0));
+        CHECK(p(1, 1) == doctest::Approx(qc / (4 * z * w)).epsilon(1e-9).scale(0));
         CHECK(std::abs(p(0, 1)) < 1e-10);
     }
 }

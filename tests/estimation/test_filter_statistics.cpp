@@ -64,7 +64,7 @@ TEST_CASE("consistency on simulated data: NIS in its chi-square 99% band, error 
     for (std::size_t k = first; k < count; ++k) sum_sq += (truth[k] - x[k]) * (truth[k] - x[k]);
     const double empirical = sum_sq / static_cast<double>(count - first);
     MESSAGE("error variance " << empirical << ", steady-state P " << p.back());
-    CHECK(empirical == doctest::Approx(p.back()).epsilon(0.10));
+    CHECK(empirical == doctest::Approx(p.back()).epsilon(0.10).scale(0)); // relative
 }
 
 TEST_CASE("consistency with two channels, shared noise and ARMA: NIS band") {
@@ -151,7 +151,7 @@ TEST_CASE("NaN measurements skip the update; the filter keeps predicting") {
     z[4] = std::numeric_limits<double>::quiet_NaN();
     auto filter = make_filter(model, {.dt = 0.1});
     filter->run(z, {.state = x, .covariance = p, .innovation = innovation, .log_likelihood = llf});
-    CHECK(x[4] == doctest::Approx(std::exp(-0.01) * x[3]).epsilon(1e-15));
+    CHECK(x[4] == doctest::Approx(std::exp(-0.01) * x[3]).epsilon(1e-15).scale(0));
     CHECK(p[4] > p[3]);
     CHECK(llf[4] == 0.0);
     CHECK(std::isnan(innovation[4]));

@@ -42,7 +42,7 @@ TEST_CASE("a model is block-diagonal in its components") {
     Matrix expected_phi(3, 3);
     expected_phi << 1, 1, 0, 0, 1, 0, 0, 0, std::exp(-0.1 / 20.0);
     CHECK((phi - expected_phi).cwiseAbs().maxCoeff() == 0.0);
-    CHECK(q(2, 2) == doctest::Approx(0.0025 * -std::expm1(-0.2 / 20.0)));
+    CHECK(q(2, 2) == doctest::Approx(0.0025 * -std::expm1(-0.2 / 20.0)).scale(0));
     CHECK(q.topLeftCorner(2, 2).cwiseAbs().maxCoeff() == 0.0);
 
     Matrix h(1, 3), hs(1, 3);
@@ -58,7 +58,7 @@ TEST_CASE("a model is block-diagonal in its components") {
 
     const Matrix p0 = model.initial_covariance(0.1);
     CHECK(p0(0, 0) == model.default_initial_variance());
-    CHECK(p0(2, 2) == doctest::Approx(0.0025)); // stationary
+    CHECK(p0(2, 2) == doctest::Approx(0.0025).scale(0)); // stationary
     CHECK(p0(0, 2) == 0.0);
 }
 
@@ -90,9 +90,9 @@ TEST_CASE("vector measurements: channels pick components, shared white noise cor
     model.measurement_matrix(0.0, h);
     CHECK(h == (Matrix(2, 2) << 1, 1, 1, 0).finished());
     const Matrix r = model.measurement_covariance();
-    CHECK(r(0, 0) == doctest::Approx(0.05));
-    CHECK(r(1, 1) == doctest::Approx(0.10));
-    CHECK(r(0, 1) == doctest::Approx(0.01));
+    CHECK(r(0, 0) == doctest::Approx(0.05).scale(0));
+    CHECK(r(1, 1) == doctest::Approx(0.10).scale(0));
+    CHECK(r(0, 1) == doctest::Approx(0.01).scale(0));
     CHECK_THROWS_WITH_AS(model.set_channels({{"c", {"comon"}, {}}}),
                          doctest::Contains("no component named 'comon'"), ConfigError);
 }

@@ -58,7 +58,7 @@ TEST_CASE("every component type reads, and the model validates") {
     CHECK_NOTHROW(model.validate(0.01));
     CHECK(model.state_index("ramp.slope") == 1);
     CHECK(model.initial_mean()(1) == 10.0);
-    CHECK(model.measurement_covariance()(0, 0) == doctest::Approx(0.1 + 0.04));
+    CHECK(model.measurement_covariance()(0, 0) == doctest::Approx(0.1 + 0.04).scale(0));
     CHECK(model.default_initial_variance() == 1000.0);
 }
 

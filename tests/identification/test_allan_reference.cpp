@@ -51,7 +51,8 @@ TEST_CASE("Allan, modified Allan and Hadamard deviations match the direct-formul
             CAPTURE(key.second);
             CAPTURE(e.m[k]);
             CHECK(curve.points[k].m == e.m[k]);
-            CHECK(curve.points[k].tau_s == doctest::Approx(e.m[k] / sample_rate_hz).epsilon(1e-15));
+            CHECK(curve.points[k].tau_s ==
+                  doctest::Approx(e.m[k] / sample_rate_hz).epsilon(1e-15).scale(0));
             CHECK(std::abs(curve.points[k].deviation / e.deviation[k] - 1.0) < tolerance);
             ++compared;
         }

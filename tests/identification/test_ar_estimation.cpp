@@ -39,19 +39,21 @@ TEST_CASE("Yule-Walker and Burg match statsmodels") {
             // statsmodels returns sigma, the square root of the innovation variance.
             const double sigma_adjusted =
                 reference.at({series, "yule_walker_adjusted_" + order + "_sigma"})[0];
-            CHECK(std::sqrt(adjusted.sigma2) == doctest::Approx(sigma_adjusted).epsilon(tolerance));
+            CHECK(std::sqrt(adjusted.sigma2) ==
+                  doctest::Approx(sigma_adjusted).epsilon(tolerance).scale(0));
 
             const auto mle = yule_walker(x, p, {AutocovarianceDenominator::mle, true});
             check_close(mle.ar, reference.at({series, "yule_walker_mle_" + order + "_ar"}));
             const double sigma_mle =
                 reference.at({series, "yule_walker_mle_" + order + "_sigma"})[0];
-            CHECK(std::sqrt(mle.sigma2) == doctest::Approx(sigma_mle).epsilon(tolerance));
+            CHECK(std::sqrt(mle.sigma2) == doctest::Approx(sigma_mle).epsilon(tolerance).scale(0));
 
             const auto b = burg(x, p);
             check_close(b.ar, reference.at({series, "burg_" + order + "_ar"}));
             CHECK(b.sigma2 ==
                   doctest::Approx(reference.at({series, "burg_" + order + "_sigma2"})[0])
-                      .epsilon(tolerance));
+                      .epsilon(tolerance)
+                      .scale(0));
             CHECK(b.partial_autocorrelations.size() == p);
         }
     }

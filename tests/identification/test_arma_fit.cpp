@@ -73,7 +73,7 @@ TEST_CASE("the paper's state-space offset model has the ARMA(2,1) form used here
     Eigen::Matrix2d PhiK_P = P;
     for (std::size_t k = 0; k <= 6; ++k) {
         CAPTURE(k);
-        CHECK(gamma[k] == doctest::Approx(PhiK_P(0, 0)).epsilon(1e-12));
+        CHECK(gamma[k] == doctest::Approx(PhiK_P(0, 0)).epsilon(1e-12).scale(0));
         PhiK_P = Phi * PhiK_P;
     }
 }
@@ -117,7 +117,8 @@ TEST_CASE("ARMA maximum likelihood agrees with statsmodels and covers the truth"
             // 1e-3 on coefficients, 1e-3 relative on sigma2.
             CHECK(std::abs(ours[i] - sm.params[i]) < (is_variance ? 1e-3 * sm.params[i] : 1e-3));
             // Both are numerical Hessians at (nearly) the same point: 2% covers the step noise.
-            CHECK(fit.standard_errors[i] == doctest::Approx(sm.bse_hessian[i]).epsilon(0.02));
+            CHECK(fit.standard_errors[i] ==
+                  doctest::Approx(sm.bse_hessian[i]).epsilon(0.02).scale(0));
             CHECK(std::abs(ours[i] - c.truth[i]) < 2.0 * fit.standard_errors[i]);
         }
         // Ours is a maximum at least as high as statsmodels' (up to its optimiser tolerance).
@@ -194,5 +195,5 @@ TEST_CASE("Hannan-Rissanen starts near the maximum-likelihood estimate") {
     for (std::size_t i = 0; i < 2; ++i)
         CHECK(std::abs(hr.coefficients.ar[i] - fit.model.coefficients.ar[i]) < 0.1);
     CHECK(std::abs(hr.coefficients.ma[0] - fit.model.coefficients.ma[0]) < 0.1);
-    CHECK(hr.sigma2 == doctest::Approx(fit.model.sigma2).epsilon(0.05));
+    CHECK(hr.sigma2 == doctest::Approx(fit.model.sigma2).epsilon(0.05).scale(0));
 }

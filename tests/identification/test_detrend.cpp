@@ -35,7 +35,9 @@ TEST_CASE("a cubic trend on 1 hour at 100 Hz is recovered and removed") {
     }
     double residual_ss = 0.0;
     for (double r : d.residuals) residual_ss += r * r;
-    CHECK(std::sqrt(residual_ss / static_cast<double>(n)) == doctest::Approx(1e-3).epsilon(0.01));
+    // Relative; the rms of n samples has a relative standard error 1/sqrt(2n) = 0.12%.
+    CHECK(std::sqrt(residual_ss / static_cast<double>(n)) ==
+          doctest::Approx(1e-3).epsilon(0.01).scale(0));
     // At the record's edge a cubic fit's standard deviation is ~4 sigma / sqrt(n) = 7e-6.
     CHECK(std::abs(d.trend.evaluate(0.0) - clean[0]) < 5e-5);
 }

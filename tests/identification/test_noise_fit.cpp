@@ -73,18 +73,20 @@ TEST_CASE("Gauss-Markov Allan variance matches the exact discrete value when dt 
         CAPTURE(m);
         // Sampling instead of averaging, and 1/(2 m^2) discreteness: ~ dt/T + 1/(2 m^2).
         CHECK(gauss_markov_allan_variance(sigma, T, m * dt) ==
-              doctest::Approx(discrete(m)).epsilon(2e-3));
+              doctest::Approx(discrete(m)).epsilon(2e-3).scale(0));
     }
     // Below tau = 1e-3 T the library switches to a Taylor series; check it against the closed
-    // form in extended precision (which keeps ~13 digits there despite the cancellation).
+    // form in extended precision, 1 - (3 - 4 e^-x + e^-2x) / (2x) written with expm1: its
+    // relative error is then ~1e-19 / x^2 (7e-8 at x = 1e-6), not ~1e-19 / x^3 (10% there).
     for (double x : {1e-6, 1e-4, 0.9e-3}) {
         const long double xl = x;
-        const long double closed =
-            2.0L * sigma * sigma * T / (xl * T) *
-            (1.0L - (3.0L - 4.0L * std::exp(-xl) + std::exp(-2.0L * xl)) / (2.0L * xl));
+        const long double closed = 2.0L * sigma * sigma * T / (xl * T) *
+                                   (2.0L * xl + 4.0L * std::expm1(-xl) - std::expm1(-2.0L * xl)) /
+                                   (2.0L * xl);
         CAPTURE(x);
-        CHECK(gauss_markov_allan_variance(sigma, T, x * T) ==
-              doctest::Approx(static_cast<double>(closed)).epsilon(x < 1e-5 ? 1e-6 : 1e-10));
+        CHECK(
+            gauss_markov_allan_variance(sigma, T, x * T) ==
+            doctest::Approx(static_cast<double>(closed)).epsilon(x < 1e-5 ? 1e-6 : 1e-10).scale(0));
     }
 }
 
@@ -144,9 +146,9 @@ TEST_CASE("noise-term fit recovers ARW, Gauss-Markov bias and RRW of a simulated
                  << " sigma_gm " << fit.values.gauss_markov_sigma << " T "
                  << fit.values.gauss_markov_correlation_s);
     REQUIRE(fit.gauss_markov_fitted);
-    CHECK(fit.values.angle_random_walk == doctest::Approx(truth.arw).epsilon(0.10));
-    CHECK(fit.values.rate_random_walk == doctest::Approx(truth.rrw).epsilon(0.10));
-    CHECK(fit.values.gauss_markov_sigma == doctest::Approx(truth.gm_sigma).epsilon(0.10));
+    CHECK(fit.values.angle_random_walk == doctest::Approx(truth.arw).epsilon(0.10).scale(0));
+    CHECK(fit.values.rate_random_walk == doctest::Approx(truth.rrw).epsilon(0.10).scale(0));
+    CHECK(fit.values.gauss_markov_sigma == doctest::Approx(truth.gm_sigma).epsilon(0.10).scale(0));
     CHECK(fit.values.gauss_markov_correlation_s ==
           doctest::Approx(truth.gm_correlation_s).epsilon(0.10));
 
@@ -164,16 +166,17 @@ TEST_CASE("noise-term fit recovers ARW, Gauss-Markov bias and RRW of a simulated
         CHECK_FALSE(fit.terms[static_cast<std::size_t>(NoiseTerm::bias_instability)].fitted);
 
         const DiscreteNoiseModel& d = fit.discrete;
-        CHECK(d.sample_period_s == doctest::Approx(0.1));
+        CHECK(d.sample_period_s == doctest::Approx(0.1).scale(0));
         CHECK(d.white_variance ==
-              doctest::Approx(std::pow(fit.values.angle_random_walk, 2) * truth.fs));
+              doctest::Approx(std::pow(fit.values.angle_random_walk, 2) * truth.fs).scale(0));
         CHECK(d.random_walk_step_variance ==
-              doctest::Approx(std::pow(fit.values.rate_random_walk, 2) * 0.1));
+              doctest::Approx(std::pow(fit.values.rate_random_walk, 2) * 0.1).scale(0));
         CHECK(d.gauss_markov_phi ==
               doctest::Approx(std::exp(-0.1 / fit.values.gauss_markov_correlation_s)));
         CHECK(d.gauss_markov_step_variance ==
               doctest::Approx(d.gauss_markov_variance *
-                              (1.0 - d.gauss_markov_phi * d.gauss_markov_phi)));
+                              (1.0 - d.gauss_markov_phi * d.gauss_markov_phi))
+                  .scale(0));
         // The fitted curve goes through the measured one within its confidence band nearly
         // everywhere.
         std::size_t inside = 0;
@@ -193,8 +196,8 @@ TEST_CASE("noise-term fit recovers ARW, Gauss-Markov bias and RRW of a simulated
                                 << all.values.gauss_markov_correlation_s << " Q "
                                 << all.values.quantization << " B " << all.values.bias_instability
                                 << " R " << all.values.rate_ramp);
-        CHECK(all.values.angle_random_walk == doctest::Approx(truth.arw).epsilon(0.10));
-        CHECK(all.values.rate_random_walk == doctest::Approx(truth.rrw).epsilon(0.10));
+        CHECK(all.values.angle_random_walk == doctest::Approx(truth.arw).epsilon(0.10).scale(0));
+        CHECK(all.values.rate_random_walk == doctest::Approx(truth.rrw).epsilon(0.10).scale(0));
     }
 }
 
@@ -208,7 +211,8 @@ TEST_CASE("white noise alone: the fit returns N and (nearly) nothing else") {
     MESSAGE("white: N " << fit.values.angle_random_walk << " K " << fit.values.rate_random_walk
                         << " Q " << fit.values.quantization << " B " << fit.values.bias_instability
                         << " R " << fit.values.rate_ramp);
-    CHECK(fit.values.angle_random_walk == doctest::Approx(0.05 / std::sqrt(100.0)).epsilon(0.02));
+    CHECK(fit.values.angle_random_walk ==
+          doctest::Approx(0.05 / std::sqrt(100.0)).epsilon(0.02).scale(0));
     // Other terms contribute under 10% of the variance anywhere on the curve.
     for (std::size_t k = 0; k < curve.points.size(); ++k) {
         const double white = std::pow(fit.values.angle_random_walk, 2) / curve.points[k].tau_s;

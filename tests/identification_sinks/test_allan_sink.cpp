@@ -57,7 +57,7 @@ TEST_CASE("StreamingAllan equals allan_deviation (overlapping, modified, Hadamar
             else
                 var = sum.hadamard / (6 * m * m * static_cast<double>(sum.hadamard_terms));
             CAPTURE(k);
-            CHECK(var == doctest::Approx(curve.points[k].variance).epsilon(1e-10));
+            CHECK(var == doctest::Approx(curve.points[k].variance).epsilon(1e-10).scale(0));
         }
     }
 }
@@ -128,9 +128,10 @@ TEST_CASE("allan: noise terms of a simulated 24 h static gyro within 10%, model 
         REQUIRE(noise->size() == 3);
         const toml::table& white = *noise->get(0)->as_table();
         CHECK(white["type"].value_or(std::string()) == "white");
-        CHECK(white["variance"].value_or(0.0) == doctest::Approx(n * n * 10.0).epsilon(1e-12));
+        CHECK(white["variance"].value_or(0.0) ==
+              doctest::Approx(n * n * 10.0).epsilon(1e-12).scale(0));
         const toml::table& rrw = *noise->get(1)->as_table();
-        CHECK(rrw["q"].value_or(0.0) == doctest::Approx(k * k).epsilon(1e-12));
+        CHECK(rrw["q"].value_or(0.0) == doctest::Approx(k * k).epsilon(1e-12).scale(0));
         const toml::table& gm = *noise->get(2)->as_table();
         CHECK(gm["tau_s"].value_or(0.0) == t);
         CHECK(gm["sigma"].value_or(0.0) == s);

@@ -38,7 +38,8 @@ TEST_CASE("arma_fit: the paper's ARMA(2,1) offset, order by BIC, within 2 standa
     CHECK(std::abs(figure(r, "fit", "ar_1") - 1.0) < 2 * figure(r, "fit", "ar_1_se"));
     CHECK(std::abs(figure(r, "fit", "ar_2") + 0.5) < 2 * figure(r, "fit", "ar_2_se"));
     CHECK(std::abs(figure(r, "fit", "ma_1") + 0.5 / 1.1) < 2 * figure(r, "fit", "ma_1_se"));
-    CHECK(figure(r, "fit", "sigma2") == doctest::Approx(1.21e-2).epsilon(0.05));
+    // Relative: the variance of 20000 innovations has a relative standard error sqrt(2/n) = 1%.
+    CHECK(figure(r, "fit", "sigma2") == doctest::Approx(1.21e-2).epsilon(0.05).scale(0));
     CHECK(figure(r, "fit", "ljung_box_p") > 0.01);
 
     const toml::table doc = toml::parse_file((dir / "offset.toml").string());

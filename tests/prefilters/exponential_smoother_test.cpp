@@ -22,7 +22,7 @@ TEST_CASE("exponential smoothing: alpha, smoother and its SOS form match scipy")
     const double tau = parameters.numbers("tau_s")[0];
     const double fs = parameters.numbers("fs_hz")[0];
     const double alpha = exponential_smoothing_alpha(tau, fs);
-    CHECK(alpha == doctest::Approx(parameters.numbers("alpha")[0]).epsilon(1e-15));
+    CHECK(alpha == doctest::Approx(parameters.numbers("alpha")[0]).epsilon(1e-15).scale(0));
 
     const auto x = reference_input();
     const auto expected = read_reference("exponential_smoothing_out.csv").numbers("lfilter");

@@ -36,12 +36,13 @@ TEST_CASE("firwin low-pass taps match scipy to 1e-13 of the largest tap") {
 
 TEST_CASE("windows are symmetric with the textbook end values") {
     const auto hamming = window_coefficients({WindowKind::hamming}, 11);
-    CHECK(hamming.front() == doctest::Approx(0.08).epsilon(1e-15));
+    CHECK(hamming.front() == doctest::Approx(0.08).epsilon(1e-15).scale(0));
     CHECK(hamming[5] == doctest::Approx(1.0).epsilon(1e-15));
     const auto kaiser = window_coefficients({WindowKind::kaiser, 6.0}, 12);
-    for (std::size_t i = 0; i < 6; ++i) CHECK(kaiser[i] == doctest::Approx(kaiser[11 - i]));
+    for (std::size_t i = 0; i < 6; ++i)
+        CHECK(kaiser[i] == doctest::Approx(kaiser[11 - i]).scale(0));
     // I0(6) = 67.2344069764780..., so the Kaiser ends are 1 / I0(beta).
-    CHECK(kaiser.front() == doctest::Approx(1.0 / 67.23440697647797).epsilon(1e-14));
+    CHECK(kaiser.front() == doctest::Approx(1.0 / 67.23440697647797).epsilon(1e-14).scale(0));
 }
 
 TEST_CASE("moving average has equal taps summing to one") {

@@ -142,7 +142,7 @@ TEST_CASE("decimate matches scipy decimate(zero_phase=False) and divides the rat
         return read_csv_numbers(d2 / "o.csv");
     }();
     REQUIRE(rows.size() > 2);
-    CHECK(rows[1][0] == doctest::Approx(0.04));
+    CHECK(rows[1][0] == doctest::Approx(0.04).scale(0));
 }
 
 TEST_CASE("frequency responses without running data, against scipy sosfreqz / freqz") {

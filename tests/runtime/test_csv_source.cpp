@@ -91,8 +91,8 @@ columns = ["b"]
     REQUIRE_MESSAGE(ok.error.empty(), (ok.error + ok.diagnostics.format()));
     const auto rows = read_csv_numbers(dir / "o.csv");
     REQUIRE(rows.size() == 4);
-    CHECK(rows[2][0] == doctest::Approx(0.030));
-    CHECK(rows[3][0] == doctest::Approx(0.031));
+    CHECK(rows[2][0] == doctest::Approx(0.030).scale(0));
+    CHECK(rows[3][0] == doctest::Approx(0.031).scale(0));
 
     write_file(dir / "data.csv", "t,b\n0,1\n10,2\n10,3\n5,4\n40,5\n");
     CHECK(run_graph(timed, {}, 3, false, dir)

@@ -95,13 +95,13 @@ TEST_CASE("fan-out, decimation, interpolation and whole-record output carry the 
     const auto rev = read_csv_numbers(dir / "reversed.csv");
     REQUIRE(main.size() == 10007);
     for (std::size_t i = 0; i < main.size(); i += 97) {
-        CHECK(main[i][2] == doctest::Approx(0.25 * main[i][1]).epsilon(1e-15));
+        CHECK(main[i][2] == doctest::Approx(0.25 * main[i][1]).epsilon(1e-15).scale(0));
         CHECK(main[i][0] == doctest::Approx(i / 100.0));
     }
     // ceil(10007 / 3) kept samples, each repeated twice, at 100 / 3 * 2 Hz.
     REQUIRE(dec.size() == 2 * 3336);
     for (std::size_t j = 0; j < dec.size(); j += 41) CHECK(dec[j][1] == main[3 * (j / 2)][1]);
-    CHECK(dec[1][0] == doctest::Approx(1.0 / (200.0 / 3.0)));
+    CHECK(dec[1][0] == doctest::Approx(1.0 / (200.0 / 3.0)).scale(0));
     REQUIRE(rev.size() == main.size());
     for (std::size_t i = 0; i < rev.size(); i += 113)
         CHECK(rev[i][1] == main[main.size() - 1 - i][1]);
@@ -155,7 +155,7 @@ time = false
     REQUIRE(rows.size() == 60);
     CHECK(rows[0][0] == 0.0);
     CHECK(rows[1][0] == -1.0);
-    CHECK(rows[58][0] == doctest::Approx(0.29));
+    CHECK(rows[58][0] == doctest::Approx(0.29).scale(0));
 }
 
 TEST_CASE("a block that makes no progress stops the run with its name") {

@@ -65,27 +65,29 @@ TEST_CASE("simulators: statistics") {
             simulate("type = \"random_walk\"\nq = 0.01\nsample_rate_hz = 10.0", 0, 50000);
         std::vector<double> d;
         for (std::size_t i = 1; i < x.size(); ++i) d.push_back(x[i] - x[i - 1]);
-        CHECK(variance(d) == doctest::Approx(1e-3).epsilon(0.03));
+        // Relative; the standard error of a variance of n = 50000 samples is sqrt(2/n) = 0.6%.
+        CHECK(variance(d) == doctest::Approx(1e-3).epsilon(0.03).scale(0));
     }
     // Gauss-Markov tau = 2 s at 10 Hz: lag-1 correlation exp(-0.05), variance sigma^2.
     {
         const auto x = simulate(
             "type = \"gauss_markov\"\ntau_s = 2.0\nsigma = 0.5\nsample_rate_hz = 10.0", 0, 200000);
         CHECK(lag1(x) == doctest::Approx(std::exp(-0.05)).epsilon(0.005));
-        CHECK(variance(x) == doctest::Approx(0.25).epsilon(0.1));
+        // Relative; AR(1) samples: standard error sqrt(2/n (1 + phi^2) / (1 - phi^2)) = 1.4%.
+        CHECK(variance(x) == doctest::Approx(0.25).epsilon(0.1).scale(0));
     }
     // Paper form alpha = 0.1: phi = e^-0.1, stationary variance alpha^2 w_variance = 0.01.
     {
         const auto x = simulate("type = \"gauss_markov\"\nalpha = 0.1", 0, 200000);
         CHECK(lag1(x) == doctest::Approx(std::exp(-0.1)).epsilon(0.01));
-        CHECK(variance(x) == doctest::Approx(0.01).epsilon(0.1));
+        CHECK(variance(x) == doctest::Approx(0.01).epsilon(0.1).scale(0)); // standard error 1%
     }
     // Integrated random walk (paper form): second differences have variance sigma^2.
     {
         const auto x = simulate("type = \"integrated_random_walk\"\nsigma = 0.01", 0, 20000);
         std::vector<double> d2;
         for (std::size_t i = 2; i < x.size(); ++i) d2.push_back(x[i] - 2 * x[i - 1] + x[i - 2]);
-        CHECK(variance(d2) == doctest::Approx(1e-4).epsilon(0.05));
+        CHECK(variance(d2) == doctest::Approx(1e-4).epsilon(0.05).scale(0)); // sqrt(2/n) = 1%
     }
     // AR(1) a = 0.6, var e = 1: variance 1 / (1 - 0.36).
     {

@@ -83,7 +83,7 @@ TEST_CASE("integrate: a cubic within the trapezoid error bound; NaN skips interv
     REQUIRE_MESSAGE((n.valid && n.error.empty()), (n.error));
     const double lost = (F(t[102]) - F(t[99]));
     CHECK(figure(n.result, "int", "skipped_intervals") == 3);
-    CHECK(figure(n.result, "int", "skipped_time_s") == doctest::Approx(t[102] - t[99]));
+    CHECK(figure(n.result, "int", "skipped_time_s") == doctest::Approx(t[102] - t[99]).scale(0));
     CHECK(std::fabs(figure(n.result, "int", "final_value") - (F(t.back()) - F(t[0]) - lost)) <=
           bound + 1e-9);
     const auto rows = read_csv_numbers(dir / "o.csv");
@@ -112,6 +112,6 @@ type = "null"
     REQUIRE_MESSAGE((o.valid && o.error.empty()), (o.error + o.diagnostics.format()));
     CHECK(figure(o.result, "int", "final_value") == doctest::Approx(361.0));
     CHECK(figure_unit(o.result, "int", "final_value") == "rad");
-    CHECK(figure(o.result, "int", "error_percent") == doctest::Approx(100.0 / 360.0));
+    CHECK(figure(o.result, "int", "error_percent") == doctest::Approx(100.0 / 360.0).scale(0));
     CHECK(printed(o.result, "int").find("z angle: 361.0 rad (true 360 rad") != std::string::npos);
 }

@@ -64,8 +64,10 @@ TEST_CASE("static-10min: sampling report, offsets and noise, offset fragment") {
         MESSAGE((printed(r, "sampling") + printed(r, "z_offset")));
         CHECK(figure(r, "sampling", "samples") == 65067);
         CHECK(figure(r, "sampling", "duration_s") == doctest::Approx(655.1).epsilon(1e-3));
-        CHECK(figure(r, "sampling", "step_median_s") == doctest::Approx(2.035e-3).epsilon(2e-3));
-        CHECK(figure(r, "sampling", "step_min_s") == doctest::Approx(1.2e-3).epsilon(0.02));
+        CHECK(figure(r, "sampling", "step_median_s") ==
+              doctest::Approx(2.035e-3).epsilon(2e-3).scale(0));
+        CHECK(figure(r, "sampling", "step_min_s") ==
+              doctest::Approx(1.2e-3).epsilon(0.02).scale(0));
         CHECK(figure(r, "sampling", "step_max_s") == doctest::Approx(0.50).epsilon(0.01));
         CHECK(figure(r, "sampling", "nominal_rate_hz") == doctest::Approx(491.3).epsilon(2e-3));
         // "about a quarter of the steps are more than 3 times the median" (16029 by numpy)
@@ -76,8 +78,8 @@ TEST_CASE("static-10min: sampling report, offsets and noise, offset fragment") {
         for (int a = 0; a < 3; ++a) {
             CAPTURE(axes[a]);
             CHECK(figure(r, axes[a], "count") == 65067);
-            CHECK(figure(r, axes[a], "mean") == doctest::Approx(means[a]).epsilon(0.01));
-            CHECK(figure(r, axes[a], "std") == doctest::Approx(stds[a]).epsilon(0.05));
+            CHECK(figure(r, axes[a], "mean") == doctest::Approx(means[a]).epsilon(0.01).scale(0));
+            CHECK(figure(r, axes[a], "std") == doctest::Approx(stds[a]).epsilon(0.05).scale(0));
         }
         CHECK(figure(r, "z_offset", "correction") == doctest::Approx(-1.1221).epsilon(1e-4));
         const std::string fragment = file_text(out / "static_offset.toml");
@@ -109,8 +111,9 @@ TEST_CASE("rotate-2x360-ccw-z: the integrated angle after offset removal is 720 
         CHECK(printed(r, "angle").find("z angle: 706.") == 0);
         CHECK(printed(r, "angle").find("(true 720 deg") != std::string::npos);
         CHECK(figure(r, "sampling", "samples") == 2393);
-        CHECK(figure(r, "sampling", "step_max_s") == doctest::Approx(0.25).epsilon(0.01));
-        CHECK(figure(r, "sampling", "step_median_s") == doctest::Approx(2.2e-3).epsilon(0.01));
+        CHECK(figure(r, "sampling", "step_max_s") == doctest::Approx(0.25).epsilon(0.01).scale(0));
+        CHECK(figure(r, "sampling", "step_median_s") ==
+              doctest::Approx(2.2e-3).epsilon(0.01).scale(0));
     }
     // Without the offset removed, the angle is the raw ~734 deg of the README.
     const auto raw = run_file(real_graphs / "rotate-2x360-ccw-z.toml", out, {"unbias.c=0"});
@@ -133,7 +136,7 @@ TEST_CASE("rotate-resampled: a uniform 500 Hz grid gives the same angle; bad gap
         const double angle = figure(o.result, "angle", "final_value");
         CHECK(std::fabs(angle - 720.0) < 0.03 * 720.0);
         CHECK(angle == doctest::Approx(706.22).epsilon(1e-4)); // as on the raw time steps
-        CHECK(figure(o.result, "sampling", "step_median_s") == doctest::Approx(0.002));
+        CHECK(figure(o.result, "sampling", "step_median_s") == doctest::Approx(0.002).scale(0));
         CHECK(figure(o.result, "sampling", "gap_count") == 0);
         CHECK(figure(o.result, "uniform", "gap_nan_samples") == 0);
     }

@@ -105,7 +105,7 @@ TEST_CASE("resample: start_time_s, an exact grid hit, a uniform input, a uniform
     REQUIRE(rows.size() == 7); // 0.1, 0.15, ..., 0.4
     const double want[] = {1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0};
     for (std::size_t k = 0; k < 7; ++k) {
-        CHECK(rows[k][0] == doctest::Approx(0.1 + 0.05 * static_cast<double>(k)));
+        CHECK(rows[k][0] == doctest::Approx(0.1 + 0.05 * static_cast<double>(k)).scale(0));
         CHECK(rows[k][1] == doctest::Approx(want[k]).epsilon(1e-12));
     }
     // Uniform in (100 Hz ramp), 40 Hz out, then a gain (any uniform block).

@@ -61,12 +61,13 @@ TEST_CASE("sampling_report: counts, percentiles and gaps of irregular timestamps
         for (auto [name, p] :
              {std::pair{"step_p1_s", 0.01}, {"step_median_s", 0.5}, {"step_p99_s", 0.99}}) {
             CAPTURE(name);
-            CHECK(figure(r, "rep", name) == doctest::Approx(nearest_rank(steps, p)).epsilon(1e-3));
+            CHECK(figure(r, "rep", name) ==
+                  doctest::Approx(nearest_rank(steps, p)).epsilon(1e-3).scale(0));
         }
         CHECK(figure(r, "rep", "nominal_rate_hz") ==
               doctest::Approx(1.0 / nearest_rank(steps, 0.5)).epsilon(1e-3));
         CHECK(figure(r, "rep", "gap_threshold_s") ==
-              doctest::Approx(3 * nearest_rank(steps, 0.5)).epsilon(1.5e-3));
+              doctest::Approx(3 * nearest_rank(steps, 0.5)).epsilon(1.5e-3).scale(0));
         CHECK(figure(r, "rep", "gap_count") == 11);
         CHECK(figure(r, "rep", "gap_total_s") == doctest::Approx(10 * 0.05 + 0.4).epsilon(1e-9));
         CHECK(figure(r, "rep", "gap_longest_s") == doctest::Approx(0.4).epsilon(1e-9));
@@ -97,7 +98,8 @@ type = "sampling_report"
 )");
     REQUIRE_MESSAGE((o.valid && o.error.empty()), (o.error + o.diagnostics.format()));
     CHECK(figure(o.result, "rep", "samples") == 1000);
-    CHECK(figure(o.result, "rep", "step_median_s") == doctest::Approx(0.004).epsilon(1e-12));
+    CHECK(figure(o.result, "rep", "step_median_s") ==
+          doctest::Approx(0.004).epsilon(1e-12).scale(0));
     CHECK(figure(o.result, "rep", "nominal_rate_hz") == doctest::Approx(250).epsilon(1e-12));
     CHECK(figure(o.result, "rep", "declared_rate_hz") == 250);
     CHECK(figure(o.result, "rep", "duration_s") == doctest::Approx(999 * 0.004));
