@@ -6,6 +6,7 @@ packages=(
   libeigen3-dev libboost-dev libboost-filesystem-dev libboost-graph-dev
   libtomlplusplus-dev doctest-dev libcli11-dev
   libopenmpi-dev openmpi-bin
+  python3-matplotlib   # scripts/gyro/figures.py (the gyro chain's figures, checked by its test)
 )
 missing=()
 for p in "${packages[@]}"; do
