@@ -90,6 +90,27 @@ std::string read_text(const std::string& path) {
 const char* paper_arma =
     R"({ type = "arma", name = "offset", phi = [[1.0, 1.0], [-0.5, 0.0]], g = [1.1, -0.5], variance = 0.01 })";
 
+// The paper's ARMA offset (section 4.2: Phi = [[1, 1], [-0.5, 0]], G = [1.1, -0.5], var w = 1e-2),
+// simulated here independently of the library, started near its stationary distribution.
+class PaperArmaOffset {
+public:
+    explicit PaperArmaOffset(std::mt19937_64& rng)
+        : rng_(rng) {
+        phi_ << 1.0, 1.0, -0.5, 0.0;
+        g_ << 1.1, -0.5;
+        for (int i = 0; i < 100; ++i) advance();
+    }
+    double value() const { return b_(0); }
+    void advance() { b_ = phi_ * b_ + g_ * 0.1 * unit_(rng_); }
+
+private:
+    std::mt19937_64& rng_;
+    std::normal_distribution<double> unit_{0.0, 1.0};
+    Eigen::Matrix2d phi_;
+    Eigen::Vector2d g_;
+    Eigen::Vector2d b_ = Eigen::Vector2d::Zero();
+};
+
 } // namespace
 
 TEST_CASE("pseudo-model EKF equals the dense textbook EKF, regular and irregular, with gaps") {
@@ -200,20 +221,15 @@ TEST_CASE(
     const std::size_t count = 20000, burn = 200;
     std::mt19937_64 rng(11);
     std::normal_distribution<double> unit(0.0, 1.0);
-    est::Vector b = est::Vector::Zero(2);
-    est::Matrix phi(2, 2);
-    phi << 1.0, 1.0, -0.5, 0.0;
-    est::Vector g(2);
-    g << 1.1, -0.5;
+    PaperArmaOffset offset(rng);
     std::vector<double> z(count), a(count);
     double signal = 0.5;
-    for (int i = 0; i < 100; ++i) b = phi * b + g * 0.1 * unit(rng);
     for (std::size_t i = 0; i < count; ++i) {
         const double v = std::sqrt(r) * unit(rng);
         a[i] = signal;
-        z[i] = k * signal + b(0) + v;
+        z[i] = k * signal + offset.value() + v;
         signal += v / k + std::sqrt(q_a) * unit(rng);
-        b = phi * b + g * 0.1 * unit(rng);
+        offset.advance();
     }
     const est::Model model = offset_model(paper_arma);
     struct Outcome {
@@ -441,23 +457,18 @@ columns = ["signal", "rw"]
     CHECK(figure(o.result, "ekf", "discretizations") == 3);
 }
 
-TEST_CASE("the innovation-gated pseudo-model follows a step at once and attenuates as the fixed one") {
+TEST_CASE(
+    "the innovation-gated pseudo-model follows a step at once and attenuates as the fixed one") {
     // A step of 1 at sample 3000 through the paper's ARMA offset; a fixed filter tuned for
     // attenuation (small signal noise) against the same filter with an adaptive gate.
     const std::size_t count = 6000, step_at = 3000;
     std::mt19937_64 rng(3);
-    std::normal_distribution<double> unit(0.0, 1.0);
-    est::Vector b = est::Vector::Zero(2);
-    est::Matrix phi(2, 2);
-    phi << 1.0, 1.0, -0.5, 0.0;
-    est::Vector g(2);
-    g << 1.1, -0.5;
+    PaperArmaOffset offset(rng);
     std::vector<double> z(count), truth(count);
-    for (int i = 0; i < 100; ++i) b = phi * b + g * 0.1 * unit(rng);
     for (std::size_t i = 0; i < count; ++i) {
         truth[i] = i >= step_at ? 1.0 : 0.0;
-        z[i] = truth[i] + b(0);
-        b = phi * b + g * 0.1 * unit(rng);
+        z[i] = truth[i] + offset.value();
+        offset.advance();
     }
     const est::Model model = offset_model(paper_arma);
     struct Figures {
