@@ -9,18 +9,23 @@
 //                   a segment's windows wait in a pending total until then)
 //   windows         consecutive windows of window_s in each static segment, from transient_s
 //                   after its start (the estimate's start-up or its answer to the step that
-//                   began the segment); only complete windows count
+//                   began the segment) to lead_s before its end (a two-sided estimate, such as
+//                   a smoother, answers a change before it happens); only complete windows count
 //   slow part       each window's mean error: residual bias and drift
 //   fast part       deviations from each window's mean, pooled over windows and the last,
 //                   incomplete window of each segment: noise (with window_s longer than the
 //                   segments, deviations from each segment's mean)
 //   step            a jump of the truth from one static segment to the next, followed for
-//                   step_window_s (or until the truth moves again) by a StepResponse
+//                   step_window_s (or until the truth moves again) by a StepResponse; its RMS
+//                   error over step_error_s on both sides of the jump is the step's cost with
+//                   any anticipation counted
 //
-// Memory: one window's moments, one segment's pending totals, one step being followed, and the
-// figures of at most max_steps steps: no sample is kept.
+// Memory: one window's moments, one segment's pending totals, one step being followed, the
+// figures of at most max_steps steps, and the last lead_s and step_error_s of errors (two rings
+// sized by those parameters): nothing grows with the recording.
 #pragma once
 
+#include "ring.hpp"
 #include "step_response.hpp"
 #include "window_statistics.hpp"
 
@@ -46,7 +51,8 @@ public:
                    "e = estimate - truth, r = raw - truth. rms_error, mean_error: over all "
                    "samples. Windowed figures use the static parts of the truth only (truth "
                    "within static_tolerance of a level for at least min_static_s), in consecutive "
-                   "complete windows of window_s starting transient_s after each change: "
+                   "complete windows of window_s from transient_s after each change to lead_s "
+                   "before the next one (or the end): "
                    "max_abs_window_mean_error = largest |window mean of e|; drift_rms_* = RMS of "
                    "the window means of e (estimate) and r (raw); drift_removed_percent = 100 (1 - "
                    "drift_rms_estimate / drift_rms_raw); noise_std_* = pooled std of the "
@@ -56,7 +62,8 @@ public:
                    "static segments is a step, followed for step_window_s: 10-90% rise time "
                    "(linear interpolation between samples), settling time into +-"
                    "settling_band_percent of the step around the new truth, overshoot beyond the "
-                   "new truth in % of the step. Printed, reported (batch summary columns) and "
+                   "new truth in % of the step; the RMS error over step_error_s before and after "
+                   "the jump. Printed, reported (batch summary columns) and "
                    "written as JSON. Streaming; memory does not depend on the length.")
             .input("estimate", "the corrected signal")
             .input("truth", "the true signal")
@@ -77,6 +84,12 @@ public:
                        .in_unit("s")
                        .default_to(10.0)
                        .at_least(0))
+            .param(ParamSpec::real("lead_s", "left out of the windows before each change of the "
+                                             "truth and before the end (for estimates that "
+                                             "anticipate a change: smoothers)")
+                       .in_unit("s")
+                       .default_to(0.0)
+                       .at_least(0))
             .param(ParamSpec::real("static_tolerance", "largest change of a constant truth "
                                                        "(truth unit)")
                        .default_to(0.0)
@@ -84,6 +97,11 @@ public:
             .param(ParamSpec::real("step_window_s", "how long each step's response is followed")
                        .in_unit("s")
                        .default_to(60.0)
+                       .above(0))
+            .param(ParamSpec::real("step_error_s", "RMS error of a step over this long before "
+                                                   "and after it")
+                       .in_unit("s")
+                       .default_to(1.0)
                        .above(0))
             .param(ParamSpec::real("settling_band_percent", "settling band, % of the step size")
                        .in_unit("%")
@@ -119,12 +137,16 @@ public:
                    "give a window of at least " + detail::format_real(2 / fs_) + " s");
         min_static_n_ = std::max<std::uint64_t>(1, samples_in(p, "min_static_s"));
         transient_n_ = samples_in(p, "transient_s");
+        lead_.reset(samples_in(p, "lead_s"));
+        recent_squares_.reset(std::max<std::uint64_t>(1, samples_in(p, "step_error_s")));
         step_window_n_ = std::max<std::uint64_t>(1, samples_in(p, "step_window_s"));
         tolerance_ = p.real("static_tolerance");
         band_ = p.real("settling_band_percent") / 100.0;
         max_steps_ = static_cast<std::size_t>(p.integer("max_steps"));
         min_static_s_ = p.real("min_static_s");
         transient_s_ = p.real("transient_s");
+        lead_s_ = p.real("lead_s");
+        step_error_s_ = p.real("step_error_s");
 
         if (p.has("path")) {
             json_.reset(p.string("path"));
@@ -198,26 +220,48 @@ private:
         }
         if (step_) {
             if (step_->samples() < step_window_n_) step_->add(estimate);
+            if (step_error_.after < recent_squares_.capacity()) {
+                ++step_error_.after;
+                if (!std::isnan(e)) {
+                    step_error_.sum += e * e;
+                    ++step_error_.count;
+                }
+            }
             if (segment_static_ && step_->samples() >= step_window_n_) record_step();
         }
+        recent_squares_.push(e * e);
         if (k - segment_start_ >= transient_n_) {
-            window_.estimate.add(e);
-            window_.raw.add(r);
-            if (++window_.samples == window_n_) {
-                Totals& into = segment_static_ ? totals_ : pending_;
-                into.estimate.add_window(window_.estimate);
-                into.raw.add_window(window_.raw);
-                window_ = {};
-            }
+            // Held back lead_s: a sample counts only once the truth has stayed put that long.
+            if (const auto oldest = lead_.push({e, r}))
+                add_to_window(oldest->first, oldest->second);
         }
         previous_truth_ = truth;
+    }
+
+    void add_to_window(double e, double r) {
+        window_.estimate.add(e);
+        window_.raw.add(r);
+        if (++window_.samples == window_n_) {
+            Totals& into = segment_static_ ? totals_ : pending_;
+            into.estimate.add_window(window_.estimate);
+            into.raw.add_window(window_.raw);
+            window_ = {};
+        }
     }
 
     void new_segment(std::uint64_t k, double truth) {
         const bool after_static = started_ && segment_static_;
         started_ = true;
         end_segment();
-        if (after_static) step_.emplace(time_of(k), previous_truth_, truth, 1.0 / fs_, band_);
+        if (after_static) {
+            step_.emplace(time_of(k), previous_truth_, truth, 1.0 / fs_, band_);
+            step_error_ = {};
+            recent_squares_.for_each([&](double square) {
+                if (std::isnan(square)) return;
+                step_error_.sum += square;
+                ++step_error_.count;
+            });
+        }
         segment_start_ = k;
         level_ = truth;
         segment_static_ = false;
@@ -226,6 +270,7 @@ private:
     // A step is kept only when the level it reached was static; windows of a segment too short
     // to be static are dropped with it.
     void end_segment() {
+        lead_.clear();
         if (segment_static_) {
             totals_.estimate.add_deviations(window_.estimate);
             totals_.raw.add_deviations(window_.raw);
@@ -238,7 +283,13 @@ private:
 
     void record_step() {
         ++steps_found_;
-        if (steps_.size() < max_steps_) steps_.push_back(step_->result());
+        if (steps_.size() < max_steps_) {
+            StepFigures f = step_->result();
+            f.rms_error = step_error_.count
+                              ? std::sqrt(step_error_.sum / static_cast<double>(step_error_.count))
+                              : nan;
+            steps_.push_back(f);
+        }
         step_.reset();
     }
 
@@ -280,6 +331,7 @@ private:
             f.push_back({s + "rise_time_s", st.rise_time_s, "s"});
             f.push_back({s + "settling_time_s", st.settling_time_s, "s"});
             f.push_back({s + "overshoot_percent", st.overshoot_percent, "%"});
+            f.push_back({s + "rms_error", st.rms_error, u});
         }
         return f;
     }
@@ -320,7 +372,8 @@ private:
                       " s, settling " +
                       (std::isnan(s.settling_time_s) ? "not within " + num(s.followed_s) + " s"
                                                      : num(s.settling_time_s) + " s") +
-                      ", overshoot " + num(s.overshoot_percent) + "%");
+                      ", overshoot " + num(s.overshoot_percent) + "%, rms error " +
+                      num(s.rms_error) + u + " within " + num(step_error_s_) + " s of it");
         }
         if (steps_found_ > steps_.size())
             ctx.print(name_ + ": " + std::to_string(steps_found_ - steps_.size()) +
@@ -353,6 +406,8 @@ private:
                                                            {"window_s", window_s_},
                                                            {"min_static_s", min_static_s_},
                                                            {"transient_s", transient_s_},
+                                                           {"lead_s", lead_s_},
+                                                           {"step_error_s", step_error_s_},
                                                            {"static_tolerance", tolerance_}};
         for (const auto& [key, value] : settings) {
             json_.write(std::string(", \"") + key + "\": ");
@@ -374,6 +429,7 @@ private:
                 {"rise_time_s", s.rise_time_s},
                 {"settling_time_s", s.settling_time_s},
                 {"overshoot_percent", s.overshoot_percent},
+                {"rms_error", s.rms_error},
                 {"followed_s", s.followed_s}};
             bool first = true;
             for (const auto& [key, value] : items) {
@@ -389,6 +445,7 @@ private:
     std::string name_, unit_, names_[3];
     bool has_raw_ = false, write_json_ = false;
     double fs_ = 1.0, t0_ = 0.0, window_s_ = 60.0, min_static_s_ = 30.0, transient_s_ = 10.0;
+    double lead_s_ = 0.0, step_error_s_ = 1.0;
     std::uint64_t window_n_ = 2, min_static_n_ = 1, transient_n_ = 0, step_window_n_ = 1;
     double tolerance_ = 0.0, band_ = 0.01;
     std::size_t max_steps_ = 10;
@@ -403,6 +460,13 @@ private:
     Window window_;
     Totals totals_, pending_;
     std::optional<StepResponse> step_;
+    struct {
+        double sum = 0.0;
+        std::uint64_t count = 0;           ///< finite errors summed
+        std::size_t after = 0;             ///< samples from the step on, seen so far
+    } step_error_;                         ///< over step_error_s around the step
+    Ring<std::pair<double, double>> lead_; ///< (e, r) held back lead_s
+    Ring<double> recent_squares_;          ///< e^2 over the last step_error_s
     std::vector<StepFigures> steps_;
     OutputFile json_;
 };

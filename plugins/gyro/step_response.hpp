@@ -21,6 +21,7 @@ struct StepFigures {
     double settling_time_s = 0.0;   ///< from the step into the band for good; NaN if not settled
     double overshoot_percent = 0.0; ///< peak beyond `to`, % of the step; 0 without overshoot
     double followed_s = 0.0;        ///< how long the response was followed
+    double rms_error = std::numeric_limits<double>::quiet_NaN(); ///< around the step (metrics)
 };
 
 class StepResponse {

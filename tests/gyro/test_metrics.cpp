@@ -70,7 +70,8 @@ std::vector<double> piecewise(const std::vector<double>& levels, const std::vect
 
 // The windowed figures computed directly over whole arrays (two passes per window), as the
 // metrics block defines them: runs of equal truth of at least min_static_s, complete windows of
-// window_s from transient_s after each run's start; the rest of each run counts for the noise.
+// window_s from transient_s after each run's start to lead_s before its end; the rest of that
+// span counts for the noise.
 struct WindowFigures {
     std::size_t windows = 0;
     double noise_std_estimate = 0, noise_std_raw = 0, drift_rms_estimate = 0, drift_rms_raw = 0,
@@ -78,7 +79,8 @@ struct WindowFigures {
 };
 
 WindowFigures direct(const Signals& s, double fs, double window_s, double transient_s,
-                     double min_static_s) {
+                     double min_static_s, double lead_s = 0.0) {
+    const auto ln = static_cast<std::size_t>(std::lround(lead_s * fs));
     const auto wn = static_cast<std::size_t>(std::lround(window_s * fs));
     const auto tn = static_cast<std::size_t>(std::lround(transient_s * fs));
     const auto mn = static_cast<std::size_t>(std::lround(min_static_s * fs));
@@ -103,9 +105,10 @@ WindowFigures direct(const Signals& s, double fs, double window_s, double transi
     for (std::size_t i = 0; i < n;) {
         std::size_t j = i;
         while (j < n && s.truth[j] == s.truth[i]) ++j;
-        if (j - i >= mn) {
+        if (j - i >= mn && j - i > tn + ln) {
+            const std::size_t end = j - ln;
             std::size_t a = i + tn;
-            for (; a + wn <= j; a += wn) {
+            for (; a + wn <= end; a += wn) {
                 double me, mr;
                 deviations(a, a + wn, me, mr);
                 means_e += me * me;
@@ -114,7 +117,7 @@ WindowFigures direct(const Signals& s, double fs, double window_s, double transi
                 ++f.windows;
             }
             double me, mr;
-            if (a + 2 <= j) deviations(a, j, me, mr);
+            if (a + 2 <= end) deviations(a, end, me, mr);
         }
         i = j;
     }
@@ -165,6 +168,13 @@ TEST_CASE("metrics: step response of a first-order lag") {
     CHECK(m("rms_error") ==
           rel(std::sqrt(200.0 / (1 - std::exp(-2 * dt / tau)) / n)).epsilon(1e-6));
     CHECK(std::abs(m("mean_error")) < 1e-12);
+    // Around each step (step_error_s = 1 s: 100 samples before, all exact, and 100 from the step
+    // on): RMS of 10 exp(-j dt / tau), j = 0..99, over 200 samples.
+    const double r = std::exp(-2 * dt / tau);
+    const double step_rms = std::sqrt(100.0 * (1 - std::pow(r, 100)) / (1 - r) / 200.0);
+    CHECK(m("step1_rms_error") == rel(step_rms).epsilon(1e-9));
+    CHECK(m("step2_rms_error") == rel(step_rms).epsilon(1e-9));
+    CHECK(m.json().find("\"rms_error\": ") != std::string::npos);
     // One complete 60 s window in each 100 s segment after the 10 s transient; the lag is settled
     // there (10 exp(-20) = 2e-8).
     CHECK(m("static_windows") == 3);
@@ -317,6 +327,47 @@ TEST_CASE("metrics: noise attenuation over static segments") {
                     const double v = c(fig.name);
                     CHECK(((std::isnan(v) && std::isnan(fig.value)) || v == fig.value));
                 }
+    }
+}
+
+TEST_CASE("metrics: lead_s leaves out what a two-sided estimate anticipates") {
+    // 0, 5, 0 for 100 s each at 50 Hz. The estimate: the truth, a tenth of the raw noise, and a
+    // smoother's anticipation: 2 s before each change it moves halfway to the next level.
+    const double fs = 50;
+    Signals s;
+    s.truth = piecewise({0, 5, 0}, {100, 100, 100}, fs);
+    std::mt19937_64 rng(7);
+    std::normal_distribution<double> normal;
+    const std::size_t n = s.truth.size(), ahead = 100;
+    for (std::size_t k = 0; k < n; ++k) {
+        const double noise = normal(rng);
+        double e = s.truth[k] + 0.1 * noise;
+        const std::size_t next = std::min(n - 1, k + ahead);
+        if (s.truth[next] != s.truth[k]) e += 0.5 * (s.truth[next] - s.truth[k]);
+        s.estimate.push_back(e);
+        s.raw.push_back(s.truth[k] + noise);
+    }
+    const std::string common = "window_s = 20.0\ntransient_s = 5.0\nmin_static_s = 30.0\n";
+    const auto without = run_metrics(s, fs, common);
+    const auto with = run_metrics(s, fs, common + "lead_s = 3.0");
+    const WindowFigures f = direct(s, fs, 20, 5, 30, 3);
+    CHECK(without("noise_std_estimate") > 0.25); // the anticipation counted as noise
+    CHECK(with("static_windows") == f.windows);
+    CHECK(f.windows == 12); // (100 - 5 - 3) / 20 = 4 per segment
+    CHECK(with("noise_std_estimate") == rel(f.noise_std_estimate).epsilon(1e-10));
+    CHECK(with("noise_std_raw") == rel(f.noise_std_raw).epsilon(1e-10));
+    CHECK(with("drift_rms_estimate") == rel(f.drift_rms_estimate).epsilon(1e-10));
+    CHECK(with("noise_std_estimate") < 0.11);
+    CHECK(with("noise_attenuation_db") == rel(20.0).epsilon(0.01));
+    // The step's RMS error counts the anticipation: 2 s at 2.5 within 3 s before and after.
+    const auto wide = run_metrics(s, fs, common + "lead_s = 3.0\nstep_error_s = 3.0");
+    CHECK(wide("step1_rms_error") == rel(2.5 * std::sqrt(2.0 / 6.0)).epsilon(0.01));
+    // Streaming: the same figures for any chunk size.
+    for (std::size_t chunk : {1, 7}) {
+        CAPTURE(chunk);
+        const auto c = run_metrics(s, fs, common + "lead_s = 3.0", chunk);
+        CHECK(c("noise_std_estimate") == with("noise_std_estimate"));
+        CHECK(c("step2_rms_error") == with("step2_rms_error"));
     }
 }
 
