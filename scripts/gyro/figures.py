@@ -9,12 +9,15 @@ Reads what the graphs wrote into one output folder and writes PNG and SVG figure
                    against the simulator's true offset, and their difference
   allan.png        the Allan deviation with its confidence band, the fitted noise terms one by one
                    and their sum
+  beyond.png       the step and 20 s at rest for the paper's EKF and what goes beyond it: the
+                   adaptive EKF, the Kalman filter with a signal model and its RTS smoother
+                   (needs gyro_smoothed.csv from graphs/gyro/smooth.toml)
   tradeoff.png     (--tradeoff FILE) static noise attenuation against the step's rise time, for the
                    EKF's (measurement_variance, signal_variance_per_step) grid and for the low-pass
                    alone at several cut-offs
 
-and prints the metrics table (raw / low-pass / temperature-corrected / EKF) from the metrics
-sinks' JSON files, and the range of every plotted series, so that a run can be checked without
+and prints the metrics table (raw / low-pass / temperature-corrected / paper EKF / adaptive EKF /
+Kalman filter / RTS smoother) from the metrics sinks' JSON files, and the range of every plotted series, so that a run can be checked without
 looking at the pictures.
 
 matplotlib (Debian's python3-matplotlib, Agg backend: no display needed) because the data are
@@ -33,11 +36,14 @@ import sys
 import tomllib
 from pathlib import Path
 
-CHAINS = [  # metrics sink (JSON file stem) and its label in the table
-    ("raw_metrics", "raw"),
-    ("lowpass_metrics", "low-pass"),
-    ("thermal_metrics", "temperature-corrected"),
-    ("ekf_metrics", "EKF"),
+CHAINS = [  # metrics sink (JSON file stem), its label in the table, whether the table needs it
+    ("raw_metrics", "raw", True),
+    ("lowpass_metrics", "low-pass", True),
+    ("thermal_metrics", "temperature-corrected", True),
+    ("ekf_metrics", "EKF", True),
+    ("adaptive_metrics", "adaptive EKF", False),
+    ("kf_metrics", "Kalman filter", False),
+    ("smoother_metrics", "RTS smoother", False),
 ]
 
 
@@ -60,9 +66,11 @@ def step_figure(m, key):
 def metrics_table(out):
     """Prints one row per metrics sink; returns {label: row dict}."""
     rows = {}
-    for stem, label in CHAINS:
+    for stem, label, needed in CHAINS:
         path = out / f"{stem}.json"
         if not path.exists():
+            if not needed:
+                continue
             fail(f"{path} is missing: run graphs/gyro/correct.toml with --out {out}")
         m = json.loads(path.read_text())
         rows[label] = {
@@ -74,19 +82,33 @@ def metrics_table(out):
             "attenuation_db": m["noise_attenuation_db"],
             "rise_time_s": step_figure(m, "rise_time_s"),
             "settling_time_s": step_figure(m, "settling_time_s"),
+            "step_rms_error": step_figure(m, "rms_error"),
         }
-    window = json.loads((out / "ekf_metrics.json").read_text())["window_s"]
-    print(f"metrics against the true rate (deg/s; static windows of {window:g} s):")
+    ekf_json = json.loads((out / "ekf_metrics.json").read_text())
+    print(f"metrics against the true rate (deg/s; static windows of {ekf_json['window_s']:g} s; "
+          f"step rms: within {ekf_json.get('step_error_s', float('nan')):g} s of the step):")
     header = (f"{'':>22} {'rms error':>10} {'static rms':>10} {'resid. bias':>11} "
-              f"{'max bias':>9} {'noise std':>9} {'atten. dB':>9} {'rise s':>7} {'settle s':>8}")
+              f"{'max bias':>9} {'noise std':>9} {'atten. dB':>9} {'rise s':>7} {'settle s':>8} "
+              f"{'step rms':>8}")
     print(header)
     for label, r in rows.items():
         print(f"{label:>22} {r['rms_error']:10.4f} {r['static_rms_error']:10.5f} "
               f"{r['residual_bias']:11.5f} {r['max_window_bias']:9.5f} {r['noise_std']:9.5f} "
-              f"{r['attenuation_db']:9.2f} {r['rise_time_s']:7.3f} {r['settling_time_s']:8.3f}")
+              f"{r['attenuation_db']:9.2f} {r['rise_time_s']:7.3f} {r['settling_time_s']:8.3f} "
+              f"{r['step_rms_error']:8.3f}")
     raw, ekf = rows["raw"], rows["EKF"]
     print(f"static rms error, raw / EKF: {raw['static_rms_error'] / ekf['static_rms_error']:.1f}; "
           f"over every sample (step included): {raw['rms_error'] / ekf['rms_error']:.2f}")
+    if "adaptive EKF" in rows:
+        a = rows["adaptive EKF"]
+        print(f"adaptive EKF against the paper's EKF: attenuation {a['attenuation_db']:.2f} dB "
+              f"against {ekf['attenuation_db']:.2f} dB, rise time "
+              f"{ekf['rise_time_s'] / a['rise_time_s']:.1f} times shorter")
+    if "RTS smoother" in rows and "Kalman filter" in rows:
+        sm, kf = rows["RTS smoother"], rows["Kalman filter"]
+        print(f"RTS smoother against its filter: step rms error {sm['step_rms_error']:.3f} "
+              f"against {kf['step_rms_error']:.3f} deg/s (paper EKF {ekf['step_rms_error']:.3f}), "
+              f"attenuation {sm['attenuation_db']:.2f} against {kf['attenuation_db']:.2f} dB")
     return rows
 
 
@@ -198,6 +220,46 @@ def correction_figure(out, d, plt):
     ax.legend(loc="upper left", fontsize=8)
     fig.tight_layout()
     save(fig, out, "correction")
+    plt.close(fig)
+
+
+def beyond_figure(out, d, smoothed, plt):
+    """The paper's EKF against the adaptive EKF, the Kalman filter and its smoother."""
+    import numpy as np
+    t = d["time_s"]
+    n = t.size
+    if smoothed["smoothed"].size != n:
+        fail(f"gyro_smoothed.csv has {smoothed['smoothed'].size} rows, gyro_corrected.csv {n}")
+    k = step_index(d["true_rate"])
+    for name in ("adaptive", "kalman"):
+        report_range(name, d[name])
+    report_range("smoothed", smoothed["smoothed"])
+    fs = 1.0 / np.median(np.diff(t)) if n > 1 else 1.0
+    series = [("corrected", "k", "paper EKF"), ("adaptive", "tab:orange", "adaptive EKF"),
+              ("kalman", "tab:purple", "Kalman filter"), ("smoothed", "tab:cyan", "RTS smoother")]
+    values = dict(d)
+    values["smoothed"] = smoothed["smoothed"]
+    fig, axes = plt.subplots(2, 1, figsize=(9, 8))
+    # At rest: 20 s ending 10 s before the step, where the smoother is not yet anticipating it
+    # (the metrics' lead_s).
+    end = max(1, k - int(10 * fs)) if k is not None else n
+    panels = [(axes[0], max(0, end - int(20 * fs)), end,
+               "20 s at rest, until 10 s before the step")]
+    if k is not None:
+        panels.append((axes[1], max(0, k - int(2 * fs)), min(n, k + int(3 * fs)),
+                       "The step: the smoother centres its answer on it, the adaptive EKF "
+                       "follows at the prefilter's speed"))
+    else:
+        axes[1].set_axis_off()
+    for ax, lo, hi, title in panels:
+        zt = t[lo:hi]
+        for name, color, label in series:
+            ax.plot(zt, values[name][lo:hi], color=color, lw=0.9, label=label)
+        ax.plot(zt, d["true_rate"][lo:hi], "r--", lw=0.9, label="true rate")
+        ax.set(xlabel="time (s)", ylabel="rate (deg/s)", title=title)
+        ax.legend(loc="lower right" if ax is axes[1] else "upper right", fontsize=8, ncol=2)
+    fig.tight_layout()
+    save(fig, out, "beyond")
     plt.close(fig)
 
 
@@ -434,6 +496,11 @@ def main():
         offset_figure(out, d, calibration, plt)
     else:
         print(f"no {calibration}: offset figure skipped (give --calibration)")
+    if (out / "gyro_smoothed.csv").exists():
+        beyond_figure(out, d, read_csv(out / "gyro_smoothed.csv"), plt)
+    else:
+        print(f"no {out / 'gyro_smoothed.csv'}: figure of the smoother and the adaptive EKF "
+              "skipped (run graphs/gyro/smooth.toml)")
     if (out / "gyro_allan.csv").exists():
         allan_figure(out, plt)
     else:

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The gyro correction chain in one command (graphs/gyro/README.md): thermal calibration,
-# identification at rest, correction of the paper's step test, figures and the metrics table.
+# identification at rest, correction of the paper's step test (with the adaptive EKF and the
+# Kalman filter beside the paper's EKF), the RTS smoother over it, figures and the metrics table.
 #
 #   scripts/gyro/run.sh [--quick] [--seed N] OUTDIR [-- extra arguments for correct.toml]
 #
@@ -52,15 +53,19 @@ out=$(cd "$out" && pwd)
 
 calibrate_args=()
 identify_args=()
+smooth_args=()
 correct_args=(--set "gyro.seed=$seed")
 if $quick; then
   calibrate_args=(--set rest.ramp_s=120 --set table.ramp_s=120 --set table.step_time_s=120)
   identify_args=(--set gyro.duration_s=600)
   correct_args+=(--set gyro.duration_s=60 --set gyro.step_time_s=30)
-  for m in raw_metrics lowpass_metrics thermal_metrics ekf_metrics; do
-    correct_args+=(--set "$m.window_s=5" --set "$m.transient_s=5" --set "$m.min_static_s=10"
-                   --set "$m.step_window_s=10")
+  for m in raw_metrics lowpass_metrics thermal_metrics ekf_metrics adaptive_metrics kf_metrics; do
+    correct_args+=(--set "$m.window_s=5" --set "$m.transient_s=5" --set "$m.lead_s=5"
+                   --set "$m.min_static_s=10" --set "$m.step_window_s=10")
   done
+  smooth_args=(--set smoother_metrics.window_s=5 --set smoother_metrics.transient_s=5
+               --set smoother_metrics.lead_s=5 --set smoother_metrics.min_static_s=10
+               --set smoother_metrics.step_window_s=10)
 fi
 
 # Runs one graph into OUTDIR, its log beside; prints the log's lines matching $2.
@@ -81,10 +86,15 @@ step calibrate '^polyfit:|^(offset|scale)_fit\.(offset|sensitivity)_[0-9] ' \
 step identify "^arma_fit '[a-z]+': (ARMA\(.*by|residuals)|^allan '[a-z]+': [a-z_]+ (=|sigma)" \
   "$graphs/identify.toml" "${identify_args[@]}" \
   --set "thermal.calibration=$out/gyro_calibration.toml" \
+  --set "thermal_fast.calibration=$out/gyro_calibration.toml" \
   --set "thermal_unfiltered.calibration=$out/gyro_calibration.toml"
 step correct '^wrote ' "$graphs/correct.toml" "${correct_args[@]}" \
   --set "thermal.calibration=$out/gyro_calibration.toml" \
-  --include "$out/gyro_offset_model.toml" "${extra[@]}"
+  --set "thermal_fast.calibration=$out/gyro_calibration.toml" \
+  --set "thermal_unfiltered.calibration=$out/gyro_calibration.toml" \
+  --include "$out/gyro_offset_model.toml" --include "$out/gyro_adaptive_model.toml" "${extra[@]}"
+step smooth '^wrote ' "$graphs/smooth.toml" "${smooth_args[@]}" \
+  --set "rate.path=$out/gyro_corrected.csv" --set "truth.path=$out/gyro_corrected.csv"
 
 echo "== figures"
 if ! command -v "$python" >/dev/null; then
@@ -99,8 +109,9 @@ else
 fi
 echo "outputs in $out:"
 echo "  metrics: raw_metrics.json lowpass_metrics.json thermal_metrics.json ekf_metrics.json"
-echo "  data:    gyro_corrected.csv gyro_allan.csv; calibration gyro_calibration.toml," \
-     "offset model gyro_offset_model.toml"
+echo "           adaptive_metrics.json kf_metrics.json smoother_metrics.json"
+echo "  data:    gyro_corrected.csv gyro_smoothed.csv gyro_allan.csv; calibration" \
+     "gyro_calibration.toml, offset models gyro_offset_model.toml gyro_adaptive_model.toml"
 if [[ -f $out/correction.png ]]; then
-  echo "  figures: correction.png offset.png allan.png (and .svg)"
+  echo "  figures: correction.png beyond.png offset.png allan.png (and .svg)"
 fi

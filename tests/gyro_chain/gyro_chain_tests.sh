@@ -7,12 +7,17 @@
 #      the temperature correction and after the EKF is below 0.01 deg/s;
 #   2. the same checks flag a broken chain (the at-rest calibration, which leaves the scale
 #      factor uncorrected): each assertion can fail;
+#   2b. beyond the paper: the adaptive EKF attenuates at least as much as the paper's EKF at rest
+#      (0.5 dB tolerance) with a rise time at least 5 times shorter, and the check fails with its
+#      gate closed; the RTS smoother's RMS error around the step is below its own filter's and
+#      the paper EKF's;
 #   3. the figures are PNG files whose content follows the data: another noise seed changes them
 #      and their printed data ranges, the same data give the same bytes (skipped, with a message,
 #      only when matplotlib is missing);
 #   4. the trade-off sweep (scripts/gyro/tradeoff.sh --quick) shows the trade-off: less signal
 #      process noise, more attenuation and a slower step;
-#   5. the blocks correct.toml, tradeoff.toml and identify.toml share have the same parameters.
+#   5. the blocks correct.toml, tradeoff.toml and identify.toml share have the same parameters,
+#      and smooth.toml's smoother has correct.toml's Kalman filter's model.
 #
 #   bash tests/gyro_chain/gyro_chain_tests.sh path/to/sensorflow [repository root]
 set -uo pipefail
@@ -58,10 +63,25 @@ acceptance() {
 
 # The quick scenario's arguments of correct.toml, as scripts/gyro/run.sh --quick sets them.
 quick_correct=(--set gyro.duration_s=60 --set gyro.step_time_s=30)
-for m in raw_metrics lowpass_metrics thermal_metrics ekf_metrics; do
-  quick_correct+=(--set "$m.window_s=5" --set "$m.transient_s=5" --set "$m.min_static_s=10"
-                  --set "$m.step_window_s=10")
+for m in raw_metrics lowpass_metrics thermal_metrics ekf_metrics adaptive_metrics kf_metrics; do
+  quick_correct+=(--set "$m.window_s=5" --set "$m.transient_s=5" --set "$m.lead_s=5"
+                  --set "$m.min_static_s=10" --set "$m.step_window_s=10")
 done
+# A step figure of a metrics JSON file (the first step's).
+step_json() { grep -o "\"$2\": [^,}]*" <(sed 's/.*"step_responses"//' "$1") | head -1 | sed 's/.*: //'; }
+
+# The adaptive EKF's goal against the paper's EKF; prints what failed, returns how many.
+adaptive_goal() {
+  local out=$1 bad=0 ae ea re ra
+  ae=$(json "$out/ekf_metrics.json" noise_attenuation_db)
+  ea=$(json "$out/adaptive_metrics.json" noise_attenuation_db)
+  re=$(step_json "$out/ekf_metrics.json" rise_time_s)
+  ra=$(step_json "$out/adaptive_metrics.json" rise_time_s)
+  echo "  paper EKF: $ae dB, rise $re s; adaptive EKF: $ea dB, rise $ra s"
+  check 'a >= e - 0.5' "a=$ea" "e=$ae" || { echo "  adaptive attenuation $ea dB < $ae - 0.5"; bad=$((bad + 1)); }
+  check 'r > 0 && e / r >= 5' "r=$ra" "e=$re" || { echo "  rise $ra s is not 5 times shorter than $re s"; bad=$((bad + 1)); }
+  return "$bad"
+}
 
 has_matplotlib=false
 if [[ -n $python ]] && "$python" -c "import matplotlib" 2>/dev/null; then
@@ -78,14 +98,16 @@ if ! "$repo/scripts/gyro/run.sh" --quick --seed 1 "$work/a" >"$work/a.log" 2>&1;
   echo "$failures failure(s)"
   exit 1
 fi
-for f in gyro_calibration.toml gyro_offset_calibration.toml gyro_offset_model.toml gyro_allan.csv \
-         gyro_corrected.csv raw_metrics.json lowpass_metrics.json thermal_metrics.json \
-         ekf_metrics.json; do
+for f in gyro_calibration.toml gyro_offset_calibration.toml gyro_offset_model.toml \
+         gyro_adaptive_model.toml gyro_allan.csv gyro_corrected.csv gyro_smoothed.csv \
+         raw_metrics.json lowpass_metrics.json thermal_metrics.json ekf_metrics.json \
+         adaptive_metrics.json kf_metrics.json smoother_metrics.json; do
   [[ -s $work/a/$f ]] || fail "run.sh wrote no $f"
 done
 grep -q '^sensitivity = \[' "$work/a/gyro_calibration.toml" || fail "the rate-table calibration has no sensitivity"
 grep -q '^sensitivity = ' "$work/a/gyro_offset_calibration.toml" && fail "the at-rest calibration claims a sensitivity"
 grep -q 'type = "arma"' "$work/a/gyro_offset_model.toml" || fail "the offset model is not an arma component"
+grep -q '^\[blocks.adaptive.model\]' "$work/a/gyro_adaptive_model.toml" || fail "gyro_adaptive_model.toml is not the adaptive EKF's model"
 echo "chain (seed 1):"
 acceptance "$work/a" || fail "the chain misses its acceptance checks"
 
@@ -93,7 +115,8 @@ acceptance "$work/a" || fail "the chain misses its acceptance checks"
 # after the step) in the corrected rate.
 "$sf" run "$repo/graphs/gyro/correct.toml" --out "$work/broken" "${quick_correct[@]}" \
   --set "thermal.calibration=$work/a/gyro_offset_calibration.toml" \
-  --include "$work/a/gyro_offset_model.toml" >"$work/broken.log" 2>&1 || fail "correct.toml (at-rest calibration) failed"
+  --include "$work/a/gyro_offset_model.toml" --include "$work/a/gyro_adaptive_model.toml" \
+  >"$work/broken.log" 2>&1 || fail "correct.toml (at-rest calibration) failed"
 echo "chain with the at-rest calibration (must fail the checks):"
 acceptance "$work/broken" >"$work/broken.check"
 bad=$?
@@ -101,9 +124,28 @@ cat "$work/broken.check"
 # ratio, thermal bias and EKF bias must all be flagged
 [[ $bad -ge 3 ]] || fail "the checks flag only $bad of 3 problems of the broken chain"
 
+# 2b. Beyond the paper: the adaptive EKF, and the smoother against the filters.
+echo "adaptive EKF (seed 1):"
+adaptive_goal "$work/a" || fail "the adaptive EKF misses its goal"
+"$sf" run "$repo/graphs/gyro/correct.toml" --out "$work/closed" "${quick_correct[@]}" \
+  --set "thermal_fast.calibration=$work/a/gyro_calibration.toml" \
+  --set adaptive.adaptive_gate=0 --include "$work/a/gyro_adaptive_model.toml" \
+  >"$work/closed.log" 2>&1 || fail "correct.toml (gate closed) failed"
+echo "adaptive EKF with its gate closed (must miss the rise-time goal):"
+adaptive_goal "$work/closed" && fail "the adaptive goal is met with the gate closed"
+sm=$(step_json "$work/a/smoother_metrics.json" rms_error)
+kf=$(step_json "$work/a/kf_metrics.json" rms_error)
+ekf=$(step_json "$work/a/ekf_metrics.json" rms_error)
+echo "RMS error around the step: smoother $sm, its filter $kf, paper EKF $ekf deg/s"
+check 's > 0 && s < k && s < e' "s=$sm" "k=$kf" "e=$ekf" ||
+  fail "the smoother's step error $sm is not below the filter's $kf and the EKF's $ekf"
+check 'x >= y' "x=$(json "$work/a/smoother_metrics.json" noise_attenuation_db)" \
+  "y=$(json "$work/a/kf_metrics.json" noise_attenuation_db)" ||
+  fail "the smoother attenuates less than its filter"
+
 # 3. Figures.
 if $has_matplotlib; then
-  for f in correction offset allan; do
+  for f in correction beyond offset allan; do
     png=$work/a/$f.png
     if [[ ! -s $png ]]; then
       fail "no $f.png"
@@ -118,12 +160,12 @@ if $has_matplotlib; then
   mkdir -p "$work/a2"
   cp "$work/a"/*.json "$work/a"/*.csv "$work/a"/*.toml "$work/a2/"
   "$python" "$repo/scripts/gyro/figures.py" "$work/a2" >"$work/a2.log" 2>&1 || fail "figures.py failed on a copy"
-  for f in correction offset allan; do
+  for f in correction beyond offset allan; do
     cmp -s "$work/a/$f.png" "$work/a2/$f.png" || fail "$f.png differs between two runs on the same data"
   done
   # Another seed: other data, other figures and printed ranges.
   "$repo/scripts/gyro/run.sh" --quick --seed 2 "$work/b" >"$work/b.log" 2>&1 || fail "run.sh --seed 2 failed"
-  for f in correction offset; do
+  for f in correction beyond offset; do
     cmp -s "$work/a/$f.png" "$work/b/$f.png" && fail "$f.png is the same for seeds 1 and 2"
   done
   ranges_a=$(grep -E '^  (raw|corrected|raw - true_rate): ' "$work/a.log")
@@ -155,8 +197,8 @@ else
 fi
 
 # 5. Shared blocks, shared parameters (the dry-run plan, every default filled in).
-params() {  # the parameter lines of one block in a dry-run plan
-  "$sf" run "$1" --dry-run 2>&1 | awk -v b="$2" '
+params() {  # the parameter lines of one block in a dry-run plan: graph, block, extra arguments
+  "$sf" run "$1" --dry-run "${@:3}" 2>&1 | awk -v b="$2" '
     /^  [0-9]+\. / { inside = ($2 == b) ; next }
     inside && /^       [a-z_]+ = / && $1 != "outputs" { print }'
 }
@@ -170,6 +212,15 @@ for b in lp temperature_lp thermal ekf; do
     [[ $c == "$i" ]] || fail "$b differs between correct.toml and identify.toml: $(diff <(echo "$c") <(echo "$i"))"
   fi
 done
+for b in lp_fast thermal_fast thermal_unfiltered; do
+  c=$(params "$repo/graphs/gyro/correct.toml" "$b")
+  i=$(params "$repo/graphs/gyro/identify.toml" "$b")
+  [[ -n $c && $c == "$i" ]] || fail "$b differs between correct.toml and identify.toml: $(diff <(echo "$c") <(echo "$i"))"
+done
+kf_model=$(params "$repo/graphs/gyro/correct.toml" kf | grep '^ *model = ')
+sm_model=$(params "$repo/graphs/gyro/smooth.toml" smoother --set "rate.path=$work/a/gyro_corrected.csv" \
+  --set "truth.path=$work/a/gyro_corrected.csv" | grep '^ *model = ')
+[[ -n $kf_model && $kf_model == "$sm_model" ]] || fail "smooth.toml's smoother and correct.toml's kf have different models: $kf_model / $sm_model"
 
 if [[ $failures -gt 0 ]]; then
   echo "--- run.sh output (seed 1)"
