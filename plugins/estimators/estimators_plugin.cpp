@@ -1,7 +1,5 @@
-#include "kalman_block.hpp"
-#include "pseudo_model_block.hpp"
+#include "estimator_blocks.hpp"
 
 using namespace sensorflow::estimators;
 
-SENSORFLOW_PLUGIN("estimators", sensorflow::block<KalmanBlock>(),
-                  sensorflow::block<PseudoModelBlock>())
+SENSORFLOW_PLUGIN("estimators", kalman_registration(), pseudo_model_registration())

@@ -1,4 +1,5 @@
 #include "kalman_block.hpp"
+#include "estimator_blocks.hpp"
 
 #include <sensorflow/estimation/model_toml.hpp>
 
@@ -265,6 +266,10 @@ std::vector<std::string> KalmanBlock::summary() const {
     for (const auto& s : model_.state_names()) states += (states.empty() ? "" : ", ") + s;
     lines.push_back("states: " + states);
     return lines;
+}
+
+BlockRegistration kalman_registration() {
+    return block<KalmanBlock>();
 }
 
 } // namespace sensorflow::estimators

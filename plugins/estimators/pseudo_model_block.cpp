@@ -1,4 +1,5 @@
 #include "pseudo_model_block.hpp"
+#include "estimator_blocks.hpp"
 
 #include <sensorflow/estimation/model_toml.hpp>
 #include <sensorflow/estimation/nearest_name.hpp>
@@ -251,6 +252,10 @@ std::vector<std::string> PseudoModelBlock::summary() const {
                  : ", noise correlation ignored") +
             (irregular_ ? ", discretized per actual time step" : ""),
     };
+}
+
+BlockRegistration pseudo_model_registration() {
+    return block<PseudoModelBlock>();
 }
 
 } // namespace sensorflow::estimators
