@@ -65,6 +65,13 @@ void KalmanBlock::start(StartContext& ctx) {
                                   "' is a filter diagnostic; the smoother has none",
                               v.where(), "use mode = \"filter\" for innovations");
         need_covariance_ = need_covariance_ || r.std_dev;
+        // The filter computes the signal and its diagnostics itself; every other output, and
+        // every output of the smoother, is computed here from the state.
+        const bool from_filter =
+            !smoother_mode_ && (r.kind == Kind::signal || r.kind == Kind::innovation ||
+                                r.kind == Kind::innovation_variance || r.kind == Kind::nis ||
+                                r.kind == Kind::log_likelihood);
+        need_state_ = need_state_ || !from_filter;
         outputs_.push_back(r);
     }
     const std::string& unit = in.unit;
@@ -109,6 +116,8 @@ void KalmanBlock::start(StartContext& ctx) {
     h_.resize(static_cast<Eigen::Index>(m_), static_cast<Eigen::Index>(n_));
     hs_.resize(static_cast<Eigen::Index>(m_), static_cast<Eigen::Index>(n_));
     row_.resize(static_cast<Eigen::Index>(n_));
+    model_.measurement_matrix(t0_, h_);
+    model_.signal_matrix(t0_, hs_);
 }
 
 void KalmanBlock::gather(const ProcessContext& ctx, std::size_t count) {
@@ -116,26 +125,30 @@ void KalmanBlock::gather(const ProcessContext& ctx, std::size_t count) {
         for (std::size_t c = 0; c < m_; ++c) z_[k * m_ + c] = ctx.in(c)[k];
 }
 
+bool KalmanBlock::wants(Kind kind, bool std_dev) const {
+    for (const OutputRequest& r : outputs_)
+        if (r.kind == kind && r.std_dev == std_dev) return true;
+    return false;
+}
+
 void KalmanBlock::process(ProcessContext& ctx) {
     const std::size_t count = ctx.in(0).size();
     if (!smoother_mode_) {
         gather(ctx, count);
+        // Only what the outputs need: each per-sample result costs (the signal's standard
+        // deviation a product with P, the log-likelihood a logarithm).
         est::FilterOutputs out;
-        out.state = std::span(x_).first(count * n_);
+        if (need_state_) out.state = std::span(x_).first(count * n_);
         if (need_covariance_) out.covariance = std::span(p_).first(count * n_ * n_);
-        out.innovation = std::span(innovation_).first(count * m_);
-        out.innovation_variance = std::span(innovation_variance_).first(count * m_);
-        out.nis = std::span(nis_).first(count);
-        out.log_likelihood = std::span(llf_).first(count);
-        out.signal = std::span(signal_).first(count * m_);
-        out.signal_std = std::span(signal_std_).first(count * m_);
+        if (wants(Kind::innovation, false))
+            out.innovation = std::span(innovation_).first(count * m_);
+        if (wants(Kind::innovation_variance, false))
+            out.innovation_variance = std::span(innovation_variance_).first(count * m_);
+        if (wants(Kind::nis, false)) out.nis = std::span(nis_).first(count);
+        if (wants(Kind::log_likelihood, false)) out.log_likelihood = std::span(llf_).first(count);
+        if (wants(Kind::signal, false)) out.signal = std::span(signal_).first(count * m_);
+        if (wants(Kind::signal, true)) out.signal_std = std::span(signal_std_).first(count * m_);
         filter_->run(std::span<const double>(z_).first(count * m_), out, ctx.in_time(0));
-        for (std::size_t k = 0; k < count; ++k)
-            if (!std::isnan(nis_[k])) {
-                nis_sum_ += nis_[k];
-                llf_sum_ += llf_[k];
-                ++observed_;
-            }
         emit(ctx, count, 0, ctx.in_position(0), ctx.in_time(0));
         for (std::size_t o = 0; o < outputs_.size(); ++o) {
             ctx.produce(o, count);
@@ -178,47 +191,65 @@ void KalmanBlock::process(ProcessContext& ctx) {
     if (drained_ == smoother_->samples()) ctx.finish_stream();
 }
 
+const double* KalmanBlock::filter_column(const OutputRequest& r, std::size_t& stride) const {
+    stride = m_;
+    if (smoother_mode_) return nullptr;
+    switch (r.kind) {
+    case Kind::signal:
+        return r.std_dev ? signal_std_.data() : signal_.data();
+    case Kind::innovation:
+        return innovation_.data();
+    case Kind::innovation_variance:
+        return innovation_variance_.data();
+    case Kind::nis:
+        stride = 1;
+        return nis_.data();
+    case Kind::log_likelihood:
+        stride = 1;
+        return llf_.data();
+    default:
+        return nullptr;
+    }
+}
+
 void KalmanBlock::emit(ProcessContext& ctx, std::size_t count, std::size_t out_offset,
                        std::uint64_t first_index, std::span<const double> times) {
     const auto ni = static_cast<Eigen::Index>(n_);
-    for (std::size_t k = 0; k < count; ++k) {
-        const double t =
-            times.empty() ? t0_ + static_cast<double>(first_index + k) / rate_ : times[k];
-        const Eigen::Map<const est::Vector> x(x_.data() + k * n_, ni);
-        const bool have_p = need_covariance_;
-        const Eigen::Map<const est::Matrix> p(have_p ? p_.data() + k * n_ * n_ : x_.data(),
-                                              have_p ? ni : 0, have_p ? ni : 0);
-        bool rows_ready = false;
-        auto rows = [&] {
-            if (rows_ready) return;
-            model_.measurement_matrix(t, h_);
-            model_.signal_matrix(t, hs_);
-            rows_ready = true;
-        };
-        auto value_of = [&](const est::RowVector& r, bool std_dev) {
-            return std_dev ? std::sqrt(std::max(0.0, (r * p * r.transpose())(0, 0)))
-                           : (r * x)(0, 0);
-        };
-        for (std::size_t o = 0; o < outputs_.size(); ++o) {
-            const OutputRequest& req = outputs_[o];
+    const bool time_varying = model_.time_varying_output();
+    for (std::size_t o = 0; o < outputs_.size(); ++o) {
+        const OutputRequest& req = outputs_[o];
+        double* dst = ctx.out(o).data() + out_offset;
+        std::size_t stride = 1;
+        if (const double* src = filter_column(req, stride)) {
+            for (std::size_t k = 0; k < count; ++k) dst[k] = src[k * stride];
+            continue;
+        }
+        for (std::size_t k = 0; k < count; ++k) {
+            const double t =
+                times.empty() ? t0_ + static_cast<double>(first_index + k) / rate_ : times[k];
+            const Eigen::Map<const est::Vector> x(x_.data() + k * n_, ni);
+            const bool have_p = need_covariance_;
+            const Eigen::Map<const est::Matrix> p(have_p ? p_.data() + k * n_ * n_ : x_.data(),
+                                                  have_p ? ni : 0, have_p ? ni : 0);
+            auto value_of = [&](const est::RowVector& r, bool std_dev) {
+                return std_dev ? std::sqrt(std::max(0.0, (r * p * r.transpose())(0, 0)))
+                               : (r * x)(0, 0);
+            };
+            if (time_varying && req.kind != Kind::state) {
+                model_.measurement_matrix(t, h_);
+                model_.signal_matrix(t, hs_);
+            }
             double v = 0.0;
             switch (req.kind) {
             case Kind::signal:
-                if (!smoother_mode_) {
-                    v = req.std_dev ? signal_std_[k * m_] : signal_[k * m_];
-                } else {
-                    rows();
-                    row_ = hs_.row(0);
-                    v = value_of(row_, req.std_dev);
-                }
+                row_ = hs_.row(0);
+                v = value_of(row_, req.std_dev);
                 break;
             case Kind::noise:
-                rows();
                 row_ = h_.row(0) - hs_.row(0);
                 v = value_of(row_, req.std_dev);
                 break;
             case Kind::measurement:
-                rows();
                 row_ = h_.row(0);
                 v = value_of(row_, req.std_dev);
                 break;
@@ -231,30 +262,22 @@ void KalmanBlock::emit(ProcessContext& ctx, std::size_t count, std::size_t out_o
                                                             static_cast<Eigen::Index>(req.index))))
                                 : x(static_cast<Eigen::Index>(req.index));
                 break;
-            case Kind::innovation:
-                v = innovation_[k * m_];
-                break;
-            case Kind::innovation_variance:
-                v = innovation_variance_[k * m_];
-                break;
-            case Kind::nis:
-                v = nis_[k];
-                break;
-            case Kind::log_likelihood:
-                v = llf_[k];
+            default: // the filter's own results, served by filter_column()
                 break;
             }
-            ctx.out(o)[out_offset + k] = v;
+            dst[k] = v;
         }
     }
 }
 
 void KalmanBlock::finish(FinishContext& ctx) {
-    if (observed_ == 0) return;
-    ctx.report("mean_nis", nis_sum_ / static_cast<double>(observed_));
-    ctx.report("log_likelihood", llf_sum_);
-    ctx.report("observed_samples", static_cast<double>(observed_));
-    if (filter_) ctx.report("discretizations", static_cast<double>(filter_->discretizations()));
+    if (!filter_) return;
+    const est::FilterTotals totals = filter_->totals();
+    if (totals.observed_samples == 0) return;
+    ctx.report("mean_nis", totals.nis_sum / static_cast<double>(totals.observed_samples));
+    ctx.report("log_likelihood", totals.log_likelihood);
+    ctx.report("observed_samples", static_cast<double>(totals.observed_samples));
+    ctx.report("discretizations", static_cast<double>(filter_->discretizations()));
 }
 
 std::vector<std::string> KalmanBlock::summary() const {

@@ -27,12 +27,16 @@ private:
     void gather(const ProcessContext& ctx, std::size_t count);
     void emit(ProcessContext& ctx, std::size_t count, std::size_t out_offset,
               std::uint64_t first_index, std::span<const double> times);
+    bool wants(OutputRequest::Kind kind, bool std_dev) const;
+    /// The filter's per-sample result that output `r` copies (values `stride` apart), or nullptr
+    /// when the output is computed from the state.
+    const double* filter_column(const OutputRequest& r, std::size_t& stride) const;
 
     estimation::Model model_;
     std::unique_ptr<estimation::Filter> filter_;
     std::unique_ptr<estimation::RtsSmoother> smoother_;
     std::vector<OutputRequest> outputs_;
-    bool need_covariance_ = false, smoother_mode_ = false, irregular_ = false;
+    bool need_covariance_ = false, need_state_ = false, smoother_mode_ = false, irregular_ = false;
     double rate_ = 1.0, t0_ = 0.0;
     std::size_t n_ = 0, m_ = 0;
     // Per-chunk scratch, sized at start.
@@ -44,8 +48,6 @@ private:
     std::FILE* time_spill_ = nullptr;
     std::uint64_t drained_ = 0;
     bool smoothed_ = false;
-    double nis_sum_ = 0.0, llf_sum_ = 0.0;
-    std::uint64_t observed_ = 0;
 };
 
 } // namespace sensorflow::estimators

@@ -78,7 +78,7 @@ TEST_CASE("consistency with two channels, shared noise and ARMA: NIS band") {
     check_nis_band(nis, 2);
 }
 
-TEST_CASE("fixed-size and dynamic-size filters agree; chunked runs equal one run") {
+TEST_CASE("fixed-size, dynamic-size and vector-update filters agree; chunked runs equal one run") {
     const Model model = model_of(R"(
         signal = [ { type = "ramp", name = "r", initial = [0.0, 1.0] },
                    { type = "sinusoid", name = "s", frequency_hz = 0.3, q = 1e-3, initial_variance = 1.0 } ]
@@ -88,18 +88,27 @@ TEST_CASE("fixed-size and dynamic-size filters agree; chunked runs equal one run
     std::vector<double> z(500);
     Simulator(model, dt, 3).run(z);
     const std::size_t n = model.state_size();
+    // make_filter picks the fixed size with the scalar update (dynamic size when the build lowers
+    // max_fixed_states); the same update at dynamic size must agree to rounding. The general
+    // update (Cholesky factor of S instead of a division) agrees to 1e-9.
     auto fixed = make_filter(model, {.dt = dt});
-    sensorflow::estimation::detail::KalmanFilterImpl<Eigen::Dynamic> dynamic(model, {.dt = dt});
-    std::vector<double> x1(500 * n), x2(500 * n), s1(500), s2(500);
+    sensorflow::estimation::detail::KalmanFilterImpl<Eigen::Dynamic, 1> dynamic(model, {.dt = dt});
+    sensorflow::estimation::detail::KalmanFilterImpl<Eigen::Dynamic> vector(model, {.dt = dt});
+    std::vector<double> x1(500 * n), x2(500 * n), x3(500 * n), s1(500), s2(500), s3(500);
     fixed->run(std::span(z).first(123),
                {.state = std::span(x1).first(123 * n), .signal = std::span(s1).first(123)});
     fixed->run(std::span(z).subspan(123),
                {.state = std::span(x1).subspan(123 * n), .signal = std::span(s1).subspan(123)});
     dynamic.run(z, {.state = x2, .signal = s2}, {});
-    for (std::size_t i = 0; i < x1.size(); ++i)
+    vector.run(z, {.state = x3, .signal = s3}, {});
+    for (std::size_t i = 0; i < x1.size(); ++i) {
         CHECK(x1[i] == doctest::Approx(x2[i]).epsilon(1e-12));
-    for (std::size_t i = 0; i < s1.size(); ++i)
+        CHECK(x1[i] == doctest::Approx(x3[i]).epsilon(1e-9).scale(1.0));
+    }
+    for (std::size_t i = 0; i < s1.size(); ++i) {
         CHECK(s1[i] == doctest::Approx(s2[i]).epsilon(1e-12));
+        CHECK(s1[i] == doctest::Approx(s3[i]).epsilon(1e-9).scale(1.0));
+    }
     CHECK(fixed->samples() == 500);
 }
 

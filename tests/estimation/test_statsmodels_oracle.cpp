@@ -11,6 +11,7 @@
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 
@@ -79,6 +80,28 @@ void check_case(const OracleCase& c) {
         }
     }
     CHECK(mismatches == 0);
+
+    // The totals come without any per-sample output (no logarithm per sample), chunk by chunk.
+    double llf_sum = 0.0;
+    std::size_t observed = 0;
+    for (std::size_t k = 0; k < count; ++k) {
+        llf_sum += ref.at(k, "llf");
+        bool seen = false;
+        for (std::size_t i = 0; i < m; ++i) seen = seen || !std::isnan(z[k * m + i]);
+        observed += seen ? 1 : 0;
+    }
+    auto quiet = make_filter(model, {.dt = c.dt, .t0 = ref.at(0, "t")});
+    for (std::size_t first = 0; first < count; first += 37)
+        quiet->run(std::span<const double>(z).subspan(
+            first * m, std::min<std::size_t>(37, count - first) * m));
+    const FilterTotals totals = quiet->totals();
+    CHECK(totals.observed_samples == observed);
+    CHECK(close(totals.log_likelihood, llf_sum));
+    CHECK(close(filter->totals().log_likelihood, llf_sum));
+    CHECK((quiet->state() - filter->state()).cwiseAbs().maxCoeff() == 0.0);
+    quiet->reset();
+    CHECK(quiet->totals().observed_samples == 0);
+    CHECK(quiet->totals().log_likelihood == 0.0);
 }
 
 } // namespace

@@ -61,6 +61,16 @@ TEST_CASE("kalman block = statsmodels' filter (paper figure 1), for chunk sizes 
         if (first.empty()) first = s.str();
         CHECK(s.str() == first);
         CHECK(figure(o.result, "kf", "observed_samples") == 400);
+        double llf_sum = 0.0, written_sum = 0.0;
+        for (std::size_t k = 0; k < rows.size(); ++k) {
+            llf_sum += ref[k][6];
+            written_sum += rows[k][3];
+        }
+        // The reported total is computed without the per-sample output.
+        CHECK(figure(o.result, "kf", "log_likelihood") ==
+              doctest::Approx(llf_sum).epsilon(1e-9).scale(1.0));
+        CHECK(figure(o.result, "kf", "log_likelihood") ==
+              doctest::Approx(written_sum).epsilon(1e-12).scale(1.0));
     }
 }
 

@@ -1,14 +1,17 @@
 // The linear Kalman filter over a Model, behind a type-erased interface that processes a whole span
 // of samples per virtual call. make_filter() picks a fixed-size instantiation for 1..8 states
-// (chosen at configuration time) and a dynamic-size one above.
+// (chosen at configuration time; see fixed_sizes.hpp) and a dynamic-size one above, each with a
+// scalar-measurement variant for one-channel models.
 //
 //     auto filter = make_filter(model, {.dt = 0.01});
 //     filter->run(z, {.state = x_out, .nis = nis_out});
 #pragma once
 
 #include "sensorflow/estimation/discretization_cache.hpp"
+#include "sensorflow/estimation/fixed_sizes.hpp"
 #include "sensorflow/estimation/kalman_core.hpp"
 #include "sensorflow/estimation/model.hpp"
+#include "sensorflow/estimation/output_size.hpp"
 
 #include <memory>
 #include <optional>
@@ -60,20 +63,19 @@ public:
     virtual const Model& model() const = 0;
     /// How many times the model was discretized (1 for a regular stream).
     virtual std::size_t discretizations() const = 0;
+    /// Samples observed, NIS and log-likelihood summed since construction or reset(), whatever
+    /// outputs run() was given.
+    virtual FilterTotals totals() const = 0;
 };
 
 namespace detail {
 
-inline void require_output_size(std::span<double> s, std::size_t count, std::size_t per,
-                                const char* name) {
-    if (!s.empty() && s.size() < count * per)
-        throw std::invalid_argument(std::string("filter output '") + name + "' holds " +
-                                    std::to_string(s.size()) + " values, " +
-                                    std::to_string(count * per) + " needed");
-}
-
-template <int N>
+/// N: states (Eigen::Dynamic above 8); M: measurements, 1 or Eigen::Dynamic. make_filter() picks
+/// M = 1 for a one-channel model: its update divides by the scalar S instead of factoring it.
+template <int N, int M = Eigen::Dynamic>
 class KalmanFilterImpl final : public Filter {
+    using Core = KalmanCore<N, M>;
+
 public:
     KalmanFilterImpl(const Model& model, const FilterOptions& options)
         : model_(model)
@@ -123,13 +125,15 @@ public:
         core_.p() = p0_;
         samples_ = 0;
         have_last_t_ = false;
+        core_.reset_totals();
     }
     const Model& model() const override { return model_; }
+    FilterTotals totals() const override { return core_.totals(); }
     std::size_t discretizations() const override { return cache_.computations(); }
 
     void run(std::span<const double> z, const FilterOutputs& out,
              std::span<const double> timestamps) override {
-        const std::size_t m = measurement_size(), n = state_size();
+        const std::size_t m = M == 1 ? 1 : measurement_size(), n = state_size();
         if (z.size() % m != 0)
             throw std::invalid_argument("filter input holds " + std::to_string(z.size()) +
                                         " values, not a multiple of the " + std::to_string(m) +
@@ -138,18 +142,22 @@ public:
         if (!timestamps.empty() && timestamps.size() != count)
             throw std::invalid_argument("filter got " + std::to_string(timestamps.size()) +
                                         " timestamps for " + std::to_string(count) + " samples");
-        require_output_size(out.state, count, n, "state");
-        require_output_size(out.state_std, count, n, "state_std");
-        require_output_size(out.covariance, count, n * n, "covariance");
-        require_output_size(out.predicted_state, count, n, "predicted_state");
-        require_output_size(out.predicted_covariance, count, n * n, "predicted_covariance");
-        require_output_size(out.innovation, count, m, "innovation");
-        require_output_size(out.innovation_variance, count, m, "innovation_variance");
-        require_output_size(out.nis, count, 1, "nis");
-        require_output_size(out.log_likelihood, count, 1, "log_likelihood");
-        require_output_size(out.signal, count, m, "signal");
-        require_output_size(out.signal_std, count, m, "signal_std");
+        auto check_output = [count](std::span<double> s, std::size_t per, const char* name) {
+            require_output_size(s, count, per, "filter", name);
+        };
+        check_output(out.state, n, "state");
+        check_output(out.state_std, n, "state_std");
+        check_output(out.covariance, n * n, "covariance");
+        check_output(out.predicted_state, n, "predicted_state");
+        check_output(out.predicted_covariance, n * n, "predicted_covariance");
+        check_output(out.innovation, m, "innovation");
+        check_output(out.innovation_variance, m, "innovation_variance");
+        check_output(out.nis, 1, "nis");
+        check_output(out.log_likelihood, 1, "log_likelihood");
+        check_output(out.signal, m, "signal");
+        check_output(out.signal_std, m, "signal_std");
 
+        const bool log_likelihood = !out.log_likelihood.empty();
         const bool time_varying = model_.time_varying_output();
         const bool needs_dt = model_.depends_on_dt();
         constexpr double nan = std::numeric_limits<double>::quiet_NaN();
@@ -177,7 +185,7 @@ public:
                     out.predicted_state[k * n + i] = core_.x()(static_cast<Eigen::Index>(i));
             if (!out.predicted_covariance.empty()) write_matrix(out.predicted_covariance, k);
 
-            const UpdateResult r = core_.update(z.data() + k * m, sample);
+            const UpdateResult r = core_.update(z.data() + k * m, sample, log_likelihood);
             ++samples_;
 
             for (std::size_t i = 0; i < n; ++i) {
@@ -198,7 +206,7 @@ public:
             if (!out.nis.empty()) out.nis[k] = r.nis;
             if (!out.log_likelihood.empty()) out.log_likelihood[k] = r.log_likelihood;
             if (!out.signal.empty() || !out.signal_std.empty()) {
-                signal_hp_.noalias() = signal_h_ * core_.p();
+                if (!out.signal_std.empty()) signal_hp_.noalias() = signal_h_ * core_.p();
                 for (std::size_t i = 0; i < m; ++i) {
                     const auto ii = static_cast<Eigen::Index>(i);
                     if (!out.signal.empty())
@@ -229,8 +237,8 @@ private:
     Model model_;
     FilterOptions options_;
     DiscretizationCache cache_;
-    KalmanCore<N> core_;
-    typename KalmanCore<N>::ObservationMatrix signal_h_, signal_hp_;
+    Core core_;
+    typename Core::ObservationMatrix signal_h_, signal_hp_;
     Vector x0_;
     Matrix p0_;
     double loaded_dt_ = std::numeric_limits<double>::quiet_NaN();
@@ -240,12 +248,19 @@ private:
 };
 
 template <int N>
+std::unique_ptr<Filter> make_measured_filter(const Model& model, const FilterOptions& options) {
+    if (model.measurement_size() == 1)
+        return std::make_unique<KalmanFilterImpl<N, 1>>(model, options);
+    return std::make_unique<KalmanFilterImpl<N>>(model, options);
+}
+
+template <int N>
 std::unique_ptr<Filter> make_sized_filter(const Model& model, const FilterOptions& options) {
-    if constexpr (N > 8) {
-        return std::make_unique<KalmanFilterImpl<Eigen::Dynamic>>(model, options);
+    if constexpr (N > max_fixed_states) {
+        return make_measured_filter<Eigen::Dynamic>(model, options);
     } else {
         if (model.state_size() == static_cast<std::size_t>(N))
-            return std::make_unique<KalmanFilterImpl<N>>(model, options);
+            return make_measured_filter<N>(model, options);
         return make_sized_filter<N + 1>(model, options);
     }
 }
@@ -253,9 +268,9 @@ std::unique_ptr<Filter> make_sized_filter(const Model& model, const FilterOption
 } // namespace detail
 
 /// Validates the model at period options.dt (ConfigError naming the offending matrix) and builds
-/// the filter: fixed-size for 1..8 states, dynamic above.
+/// the filter: fixed-size for 1..max_fixed_states states, dynamic above.
 ///
-/// Each translation unit that calls it compiles all nine filter sizes. A program with many such
+/// Each translation unit that calls it compiles every filter size. A program with many such
 /// units may define SENSORFLOW_ESTIMATION_FILTERS_ELSEWHERE in all of them and compile the
 /// definition once, in one unit that also defines SENSORFLOW_ESTIMATION_DEFINE_FILTERS.
 #if defined(SENSORFLOW_ESTIMATION_FILTERS_ELSEWHERE) &&                                            \

@@ -42,7 +42,9 @@
 
 #include "sensorflow/errors.hpp"
 #include "sensorflow/estimation/discretization_cache.hpp"
+#include "sensorflow/estimation/fixed_sizes.hpp"
 #include "sensorflow/estimation/model.hpp"
+#include "sensorflow/estimation/output_size.hpp"
 
 #include <cmath>
 #include <initializer_list>
@@ -122,14 +124,6 @@ public:
 
 namespace detail {
 
-inline void require_pseudo_output(std::span<double> s, std::size_t count, std::size_t per,
-                                  const char* name) {
-    if (!s.empty() && s.size() < count * per)
-        throw std::invalid_argument(std::string("pseudo-model output '") + name + "' holds " +
-                                    std::to_string(s.size()) + " values, " +
-                                    std::to_string(count * per) + " needed");
-}
-
 /// N: total states (Eigen::Dynamic above 8).
 template <int N>
 class PseudoModelImpl final : public PseudoModelFilter {
@@ -137,9 +131,9 @@ class PseudoModelImpl final : public PseudoModelFilter {
     static constexpr int O = N == Eigen::Dynamic ? Eigen::Dynamic : N - 2; // o
     using StateVector = Eigen::Matrix<double, N, 1>;
     using StateMatrix = Eigen::Matrix<double, N, N>;
-    using SubMatrix = Eigen::Matrix<double, S, S>;
     using SubRow = Eigen::Matrix<double, 1, S>;
     using OffsetRow = Eigen::Matrix<double, 1, O>;
+    using OffsetVector = Eigen::Matrix<double, O, 1>;
 
 public:
     PseudoModelImpl(const Model& offset, const PseudoModelOptions& options, double r)
@@ -152,18 +146,18 @@ public:
         , r_(r) {
         x_.resize(n_);
         p_.resize(n_, n_);
-        f_ss_.resize(ns_, ns_);
-        q_ss_.resize(ns_, ns_);
-        tmp_.resize(ns_, ns_);
         j_.resize(ns_);
         pj_.resize(ns_);
         h_o_.resize(no_);
+        phi_o_.resize(no_, no_);
+        q_o_.resize(no_, no_);
+        oo_.resize(no_, no_);
+        ko_.resize(no_);
+        xo_.resize(no_);
         prev_h_o_.resize(no_);
         h_.resize(n_);
         pht_.resize(n_);
         h_dyn_.resize(1, no_);
-        f_ss_.setIdentity();
-        q_ss_.setZero();
 
         x0_ = StateVector::Zero(n_);
         p0_ = StateMatrix::Zero(n_, n_);
@@ -208,8 +202,8 @@ public:
         if (!timestamps.empty() && timestamps.size() != count)
             throw std::invalid_argument("pseudo-model got " + std::to_string(timestamps.size()) +
                                         " timestamps for " + std::to_string(count) + " samples");
-        require_pseudo_output(out.state, count, n, "state");
-        require_pseudo_output(out.covariance, count, n * n, "covariance");
+        require_output_size(out.state, count, n, "pseudo-model", "state");
+        require_output_size(out.covariance, count, n * n, "pseudo-model", "covariance");
         using Named = std::pair<std::span<double>, const char*>;
         for (const Named& e :
              std::initializer_list<Named>{{out.signal, "signal"},
@@ -222,11 +216,12 @@ public:
                                           {out.innovation_variance, "innovation_variance"},
                                           {out.nis, "nis"},
                                           {out.log_likelihood, "log_likelihood"}})
-            require_pseudo_output(e.first, count, 1, e.second);
+            require_output_size(e.first, count, 1, "pseudo-model", e.second);
 
         const bool time_varying = model_.time_varying_output();
         const bool needs_dt =
             model_.depends_on_dt() || options_.signal_q != 0.0 || options_.sensitivity_q != 0.0;
+        const bool want_llf = !out.log_likelihood.empty();
         constexpr double nan = std::numeric_limits<double>::quiet_NaN();
         const Eigen::Index a = n_ - 1;
         for (std::size_t k = 0; k < count; ++k) {
@@ -252,10 +247,10 @@ public:
             double nis = nan, llf = 0.0, innovation = nan, s = nan;
             if (!std::isnan(zk)) {
                 const double kk = x_(0);
-                const double b = no_ > 0 ? h_o_.dot(x_.segment(1, no_)) : 0.0;
+                const double b = no_ > 0 ? h_o_.dot(offset_states()) : 0.0;
                 innovation = zk - (kk * x_(a) + b);
                 h_(0) = x_(a);
-                if (no_ > 0) h_.segment(1, no_) = h_o_;
+                if (no_ > 0) h_.template segment<O>(1, no_) = h_o_.transpose();
                 h_(a) = kk;
                 pht_.noalias() = p_ * h_;
                 s = h_.dot(pht_) + r_;
@@ -273,15 +268,20 @@ public:
                     s += extra * h_(a) * h_(a);
                     ++adaptations_;
                 }
-                x_.noalias() += pht_ * (innovation / s);
                 const double inv_s = 1.0 / s;
-                for (Eigen::Index j = 0; j < n_; ++j)
+                x_.noalias() += pht_ * (innovation * inv_s);
+                // One triangle, mirrored: P stays exactly symmetric. The bound is a constant for
+                // fixed sizes, so the compiler unrolls the loops.
+                const Eigen::Index states = N == Eigen::Dynamic ? n_ : N;
+                for (Eigen::Index j = 0; j < states; ++j) {
+                    const double scaled = pht_(j) * inv_s;
                     for (Eigen::Index i = 0; i <= j; ++i) {
-                        p_(i, j) -= pht_(i) * pht_(j) * inv_s;
+                        p_(i, j) -= pht_(i) * scaled;
                         p_(j, i) = p_(i, j);
                     }
-                nis = innovation * innovation / s;
-                llf = -0.5 * (std::log(2.0 * std::numbers::pi) + std::log(s) + nis);
+                }
+                nis = innovation * innovation * inv_s;
+                if (want_llf) llf = -0.5 * (std::log(2.0 * std::numbers::pi) + std::log(s) + nis);
                 if (!(std::abs(x_(0)) > 0.0) || !std::isfinite(x_(0)))
                     throw ProcessingError(
                         "sample " + std::to_string(sample) + ": the sensitivity estimate reached " +
@@ -302,10 +302,10 @@ private:
         if (std::abs(dt - loaded_dt_) <= DiscretizationCache::same_period * dt) return;
         if (no_ > 0) {
             const DiscretizationCache::Entry& e = cache_.get(dt);
-            f_ss_.block(1, 1, no_, no_) = e.phi;
-            q_ss_.block(1, 1, no_, no_) = e.q;
+            phi_o_ = e.phi;
+            q_o_ = e.q;
         }
-        q_ss_(0, 0) = options_.sensitivity_q * dt;
+        q_k_ = options_.sensitivity_q * dt;
         q_a_ = options_.signal_variance_per_step + options_.signal_q * dt;
         loaded_dt_ = dt;
     }
@@ -316,42 +316,61 @@ private:
         h_o_ = h_dyn_;
     }
 
+    /// The offset states o, a fixed-size segment of x when N is fixed.
+    auto offset_states() { return x_.template segment<O>(1, no_); }
+
     void predict(std::size_t sample) {
         const Eigen::Index a = n_ - 1;
         const double kk = x_(0);
+        const double inv_k = 1.0 / kk; // one division: they dominate a step's cost
         const bool from_measurement = have_prev_z_;
         // The signal's Jacobian row over [k, o] (zero for the random-walk fallback).
-        double a_next = x_(a), f_aa = 1.0, q_aa = q_a_ + r_ / (kk * kk);
+        double a_next = x_(a), f_aa = 1.0, q_aa = q_a_;
         if (from_measurement) {
-            const double b = no_ > 0 ? prev_h_o_.dot(x_.segment(1, no_)) : 0.0;
-            a_next = (prev_z_ - b) / kk;
-            j_(0) = -(prev_z_ - b) / (kk * kk);
-            if (no_ > 0) j_.segment(1, no_) = -prev_h_o_ / kk;
+            const double b = no_ > 0 ? prev_h_o_.dot(offset_states()) : 0.0;
+            a_next = (prev_z_ - b) * inv_k;
+            j_(0) = -a_next * inv_k;
+            if (no_ > 0) j_.template segment<O>(1, no_) = prev_h_o_ * -inv_k;
             f_aa = 0.0;
-            if (options_.correlation == NoiseCorrelation::modelled) q_aa = q_a_;
+            if (options_.correlation == NoiseCorrelation::ignored) q_aa += r_ * inv_k * inv_k;
         } else {
             j_.setZero();
+            q_aa += r_ * inv_k * inv_k;
         }
         if (!std::isfinite(a_next))
             throw ProcessingError("sample " + std::to_string(sample) +
                                   ": the pseudo-model's signal prediction is not finite");
 
-        auto p_ss = p_.topLeftCorner(ns_, ns_);
-        auto p_sa = p_.topRightCorner(ns_, 1);
+        // F = [1 0 0; 0 Phi_o 0; J f_aa]: the [k, o] block is block-diagonal and the signal row
+        // is J. Blocks have compile-time sizes when N is fixed (S = N - 1, O = N - 2).
+        auto p_ss = p_.template topLeftCorner<S, S>(ns_, ns_);
+        auto p_sa = p_.template topRightCorner<S, 1>(ns_, 1);
         // P_sa' = F_ss (P_ss J' + P_sa f_aa); P_aa' = J P_ss J' + 2 f_aa J P_sa + f_aa^2 P_aa + q.
         pj_.noalias() = p_ss * j_.transpose();
         const double p_aa = p_(a, a);
         const double jpsa = j_.dot(p_sa.col(0));
         const double new_aa = j_.dot(pj_) + 2.0 * f_aa * jpsa + f_aa * f_aa * p_aa + q_aa;
         pj_ += f_aa * p_sa.col(0);
-        p_sa.col(0).noalias() = f_ss_ * pj_;
-        tmp_.noalias() = f_ss_ * p_ss;
-        p_ss.noalias() = tmp_ * f_ss_.transpose();
-        p_ss += q_ss_;
-        p_.bottomLeftCorner(1, ns_) = p_sa.transpose();
+        p_(0, a) = pj_(0);
+        p_(0, 0) += q_k_;
+        if (no_ > 0) {
+            auto p_oo = p_.template block<O, O>(1, 1, no_, no_);
+            p_.template block<O, 1>(1, a, no_, 1).noalias() =
+                phi_o_ * pj_.template segment<O>(1, no_);
+            ko_.noalias() = p_.template block<1, O>(0, 1, 1, no_) * phi_o_.transpose();
+            p_.template block<1, O>(0, 1, 1, no_) = ko_;
+            p_.template block<O, 1>(1, 0, no_, 1) = ko_.transpose();
+            oo_.noalias() = phi_o_ * p_oo;
+            p_oo.noalias() = oo_ * phi_o_.transpose();
+            p_oo += q_o_;
+        }
+        p_.template bottomLeftCorner<1, S>(1, ns_) = p_sa.transpose();
         p_(a, a) = new_aa;
 
-        if (no_ > 0) x_.segment(1, no_) = f_ss_.block(1, 1, no_, no_) * x_.segment(1, no_).eval();
+        if (no_ > 0) {
+            xo_.noalias() = phi_o_ * offset_states();
+            offset_states() = xo_;
+        }
         x_(a) = a_next;
     }
 
@@ -371,11 +390,12 @@ private:
         if (!out.sensitivity.empty()) out.sensitivity[k] = x_(0);
         if (!out.sensitivity_std.empty())
             out.sensitivity_std[k] = std::sqrt(std::max(0.0, p_(0, 0)));
-        if (!out.offset.empty()) out.offset[k] = no_ > 0 ? h_o_.dot(x_.segment(1, no_)) : 0.0;
+        if (!out.offset.empty()) out.offset[k] = no_ > 0 ? h_o_.dot(offset_states()) : 0.0;
         if (!out.offset_std.empty())
-            out.offset_std[k] = no_ > 0 ? std::sqrt(std::max(0.0, (h_o_ * p_.block(1, 1, no_, no_) *
-                                                                   h_o_.transpose())(0, 0)))
-                                        : 0.0;
+            out.offset_std[k] =
+                no_ > 0 ? std::sqrt(std::max(0.0, (h_o_ * p_.template block<O, O>(1, 1, no_, no_) *
+                                                   h_o_.transpose())(0, 0)))
+                        : 0.0;
         if (!out.innovation.empty()) out.innovation[k] = innovation;
         if (!out.innovation_variance.empty()) out.innovation_variance[k] = s;
         if (!out.nis.empty()) out.nis[k] = nis;
@@ -390,7 +410,10 @@ private:
     double q_a_ = 0.0;
     StateVector x_, x0_;
     StateMatrix p_, p0_;
-    SubMatrix f_ss_, q_ss_, tmp_;
+    Eigen::Matrix<double, O, O> phi_o_, q_o_, oo_;
+    OffsetRow ko_;
+    OffsetVector xo_;
+    double q_k_ = 0.0;
     SubRow j_;
     Eigen::Matrix<double, S, 1> pj_;
     OffsetRow h_o_, prev_h_o_;
@@ -405,7 +428,7 @@ private:
 template <int N>
 std::unique_ptr<PseudoModelFilter>
 make_sized_pseudo_model(const Model& offset, const PseudoModelOptions& options, double r) {
-    if constexpr (N > 8) {
+    if constexpr (N > max_fixed_states) {
         return std::make_unique<PseudoModelImpl<Eigen::Dynamic>>(offset, options, r);
     } else {
         if (offset.state_size() + 2 == static_cast<std::size_t>(N))
