@@ -15,6 +15,8 @@ option(SENSORFLOW_BUILD_BENCH "Build the benchmarks" ON)
 set(SENSORFLOW_EXCLUDE_FOLDERS "" CACHE STRING
   "Plugin, test or benchmark folders to leave out of the build (a list of folder names)")
 option(SENSORFLOW_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+set(SENSORFLOW_MAX_FIXED_STATES 8 CACHE STRING
+  "Largest filter state size compiled as a fixed-size Eigen instantiation (2..16; see fixed_sizes.hpp)")
 
 include(GNUInstallDirs)
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
@@ -27,8 +29,14 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 
 if(SENSORFLOW_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  # -O1 is AddressSanitizer's recommended level: at -O0 the Eigen-heavy tests run about ten times
+  # slower. -g1 (line tables) is all a sanitizer report needs and halves the debug information.
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
+                      -O1 -g1)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(NOT SENSORFLOW_MAX_FIXED_STATES EQUAL 8)
+  add_compile_definitions(SENSORFLOW_ESTIMATION_MAX_FIXED_STATES=${SENSORFLOW_MAX_FIXED_STATES})
 endif()
 
 # The build tree mirrors the install layout (bin/ and the plugin folder) so that the command finds

@@ -8,5 +8,6 @@ target_include_directories(sensorflow_sdk INTERFACE
 target_link_libraries(sensorflow_sdk INTERFACE Eigen3::Eigen Boost::headers)
 target_compile_features(sensorflow_sdk INTERFACE cxx_std_20)
 
+add_subdirectory(estimation)
 add_subdirectory(runtime)
 add_subdirectory(cli)

@@ -268,20 +268,13 @@ std::unique_ptr<Filter> make_sized_filter(const Model& model, const FilterOption
 } // namespace detail
 
 /// Validates the model at period options.dt (ConfigError naming the offending matrix) and builds
-/// the filter: fixed-size for 1..max_fixed_states states, dynamic above.
-///
-/// Each translation unit that calls it compiles every filter size. A program with many such
-/// units may define SENSORFLOW_ESTIMATION_FILTERS_ELSEWHERE in all of them and compile the
-/// definition once, in one unit that also defines SENSORFLOW_ESTIMATION_DEFINE_FILTERS.
-#if defined(SENSORFLOW_ESTIMATION_FILTERS_ELSEWHERE) &&                                            \
-    !defined(SENSORFLOW_ESTIMATION_DEFINE_FILTERS)
+/// the filter: fixed-size for 1..max_fixed_states states, dynamic above (see fixed_sizes.hpp for
+/// where it is compiled).
+#if defined(SENSORFLOW_ESTIMATION_DECLARE_FILTERS_ONLY)
 std::unique_ptr<Filter> make_filter(const Model& model, const FilterOptions& options = {});
 #else
-#if defined(SENSORFLOW_ESTIMATION_FILTERS_ELSEWHERE)
-std::unique_ptr<Filter> make_filter(const Model& model, const FilterOptions& options = {}) {
-#else
-inline std::unique_ptr<Filter> make_filter(const Model& model, const FilterOptions& options = {}) {
-#endif
+SENSORFLOW_ESTIMATION_FILTER_FACTORY std::unique_ptr<Filter>
+make_filter(const Model& model, const FilterOptions& options = {}) {
     model.validate(options.dt);
     return detail::make_sized_filter<1>(model, options);
 }

@@ -37,7 +37,7 @@
 // sample), so P^- = F P F' + Q is computed block-wise on [k, o] and the a row; the update is a
 // scalar one, computed as the symmetric rank-one downdate P - (P H')(P H')' / S (algebraically the
 // Joseph form for the optimal gain) on one triangle, mirrored so that P stays exactly symmetric.
-// Sizes up to 8 states are fixed-size; nothing allocates per sample.
+// Sizes up to 8 states are fixed-size (fixed_sizes.hpp); nothing allocates per sample.
 #pragma once
 
 #include "sensorflow/errors.hpp"
@@ -440,9 +440,14 @@ make_sized_pseudo_model(const Model& offset, const PseudoModelOptions& options, 
 } // namespace detail
 
 /// Checks the offset model and the options (ConfigError naming what is wrong, at the model's
-/// location) and builds the filter: fixed-size up to 8 states in all, dynamic above.
-inline std::unique_ptr<PseudoModelFilter> make_pseudo_model_filter(const Model& offset,
-                                                                   const PseudoModelOptions& o) {
+/// location) and builds the filter: fixed-size up to max_fixed_states states in all, dynamic
+/// above (see fixed_sizes.hpp for where it is compiled).
+#if defined(SENSORFLOW_ESTIMATION_DECLARE_FILTERS_ONLY)
+std::unique_ptr<PseudoModelFilter> make_pseudo_model_filter(const Model& offset,
+                                                            const PseudoModelOptions& o);
+#else
+SENSORFLOW_ESTIMATION_FILTER_FACTORY std::unique_ptr<PseudoModelFilter>
+make_pseudo_model_filter(const Model& offset, const PseudoModelOptions& o) {
     const SourceLocation& where = offset.where();
     for (std::size_t i = 0; i < offset.component_count(); ++i)
         if (offset.group(i) == Group::signal)
@@ -499,5 +504,6 @@ inline std::unique_ptr<PseudoModelFilter> make_pseudo_model_filter(const Model& 
                           "and adaptation");
     return detail::make_sized_pseudo_model<2>(offset, o, r);
 }
+#endif
 
 } // namespace sensorflow::estimation
