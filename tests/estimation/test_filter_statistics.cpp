@@ -179,3 +179,17 @@ TEST_CASE("configuration and run-time failures") {
     std::vector<double> z(3, 1.0);
     CHECK_THROWS_WITH_AS(filter->run(z), doctest::Contains("sample 0"), ProcessingError);
 }
+
+TEST_CASE("the log-likelihood total's product of determinants neither overflows nor underflows") {
+    sensorflow::estimation::LogProduct product;
+    double expected = 0.0;
+    for (int i = 0; i < 1000; ++i) {
+        const double factor = i % 3 == 0 ? 1e-300 : (i % 3 == 1 ? 1e-310 : 3e250);
+        product.multiply(factor);
+        expected += std::log(factor);
+    }
+    CHECK(product.log() == doctest::Approx(expected).epsilon(1e-12));
+    sensorflow::estimation::LogProduct one;
+    one.multiply(2.5);
+    CHECK(one.log() == doctest::Approx(std::log(2.5)).epsilon(1e-15));
+}

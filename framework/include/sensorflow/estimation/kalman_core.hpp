@@ -45,6 +45,13 @@ struct FilterTotals {
 class LogProduct {
 public:
     void multiply(double factor) {
+        // An extreme factor is split first, so that the product can neither overflow nor
+        // underflow (S may be tiny or huge in unusual units).
+        if (!(factor > 0x1p-500 && factor < 0x1p500)) {
+            int e = 0;
+            factor = std::frexp(factor, &e);
+            exponent_ += e;
+        }
         mantissa_ *= factor;
         if (!(mantissa_ > 0x1p-500 && mantissa_ < 0x1p500)) renormalize();
     }
