@@ -64,14 +64,11 @@ void KalmanBlock::start(StartContext& ctx) {
             throw ConfigError("output '" + v.as_string() +
                                   "' is a filter diagnostic; the smoother has none",
                               v.where(), "use mode = \"filter\" for innovations");
-        need_covariance_ = need_covariance_ || r.std_dev;
         // The filter computes the signal and its diagnostics itself; every other output, and
-        // every output of the smoother, is computed here from the state.
-        const bool from_filter =
-            !smoother_mode_ && (r.kind == Kind::signal || r.kind == Kind::innovation ||
-                                r.kind == Kind::innovation_variance || r.kind == Kind::nis ||
-                                r.kind == Kind::log_likelihood);
-        need_state_ = need_state_ || !from_filter;
+        // every output of the smoother, is computed here from the state (and P for a _std).
+        const bool from_state = smoother_mode_ || !computed_by_filter(r.kind);
+        need_state_ = need_state_ || from_state;
+        need_covariance_ = need_covariance_ || (from_state && r.std_dev);
         outputs_.push_back(r);
     }
     const std::string& unit = in.unit;
@@ -191,9 +188,14 @@ void KalmanBlock::process(ProcessContext& ctx) {
     if (drained_ == smoother_->samples()) ctx.finish_stream();
 }
 
+bool KalmanBlock::computed_by_filter(Kind kind) {
+    return kind == Kind::signal || kind == Kind::innovation || kind == Kind::innovation_variance ||
+           kind == Kind::nis || kind == Kind::log_likelihood;
+}
+
 const double* KalmanBlock::filter_column(const OutputRequest& r, std::size_t& stride) const {
     stride = m_;
-    if (smoother_mode_) return nullptr;
+    if (smoother_mode_ || !computed_by_filter(r.kind)) return nullptr;
     switch (r.kind) {
     case Kind::signal:
         return r.std_dev ? signal_std_.data() : signal_.data();

@@ -28,6 +28,8 @@ private:
     void emit(ProcessContext& ctx, std::size_t count, std::size_t out_offset,
               std::uint64_t first_index, std::span<const double> times);
     bool wants(OutputRequest::Kind kind, bool std_dev) const;
+    /// The signal and the filter's diagnostics: the filter writes them per sample itself.
+    static bool computed_by_filter(OutputRequest::Kind kind);
     /// The filter's per-sample result that output `r` copies (values `stride` apart), or nullptr
     /// when the output is computed from the state.
     const double* filter_column(const OutputRequest& r, std::size_t& stride) const;

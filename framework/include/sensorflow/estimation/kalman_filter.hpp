@@ -70,7 +70,7 @@ public:
 
 namespace detail {
 
-/// N: states (Eigen::Dynamic above 8); M: measurements, 1 or Eigen::Dynamic. make_filter() picks
+/// N: states (Eigen::Dynamic above max_fixed_states); M: measurements, 1 or Eigen::Dynamic. make_filter() picks
 /// M = 1 for a one-channel model: its update divides by the scalar S instead of factoring it.
 template <int N, int M = Eigen::Dynamic>
 class KalmanFilterImpl final : public Filter {
