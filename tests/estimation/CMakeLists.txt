@@ -15,7 +15,7 @@ sensorflow_add_test(estimation_tests
 # must not be mixed with other translation units' copies (so it does not link the compiled
 # filters; it instantiates the two it checks itself and needs the factories declared only).
 sensorflow_add_test(estimation_no_allocation_tests
-  SOURCES test_no_allocation.cpp
+  SOURCES test_no_allocation.cpp allocation_counter.cpp
   LIBRARIES sensorflow::sdk)
 target_compile_definitions(estimation_no_allocation_tests PRIVATE
   SENSORFLOW_ESTIMATION_FILTERS_ELSEWHERE)

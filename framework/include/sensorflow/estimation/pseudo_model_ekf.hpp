@@ -36,8 +36,9 @@
 // Speed. The prediction uses the structure: the columns of F for a are zero (except on a missing
 // sample), so P^- = F P F' + Q is computed block-wise on [k, o] and the a row; the update is a
 // scalar one, computed as the symmetric rank-one downdate P - (P H')(P H')' / S (algebraically the
-// Joseph form for the optimal gain) on one triangle, mirrored so that P stays exactly symmetric.
-// Sizes up to 8 states are fixed-size (fixed_sizes.hpp); nothing allocates per sample.
+// Joseph form for the optimal gain). Only P's upper triangle is stored, so P is exactly
+// symmetric. Sizes up to 8 states are fixed-size (fixed_sizes.hpp), with the whole filter in
+// local variables during a run() call (detail::PseudoModelWork); nothing allocates per sample.
 #pragma once
 
 #include "sensorflow/errors.hpp"
@@ -46,6 +47,7 @@
 #include "sensorflow/estimation/model.hpp"
 #include "sensorflow/estimation/output_size.hpp"
 
+#include <array>
 #include <cmath>
 #include <initializer_list>
 #include <limits>
@@ -55,6 +57,7 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -124,86 +127,131 @@ public:
 
 namespace detail {
 
-/// N: total states (Eigen::Dynamic above 8).
+/// Index of P(i, j), i <= j, in the upper triangle of an n x n matrix packed row after row.
+constexpr std::size_t packed_upper(std::size_t n, std::size_t i, std::size_t j) {
+    return i * n - i * (i - 1) / 2 + (j - i);
+}
+
+/// k for a fixed state size N, Eigen::Dynamic otherwise.
+constexpr int size_if_fixed(int n, int k) {
+    return n == Eigen::Dynamic ? Eigen::Dynamic : k;
+}
+
+/// Everything one sample reads and writes: the state x = [k, o..., a], P's upper triangle
+/// (packed_upper), the offset model's Phi (row after row), Q (packed), H_o, and scratch. Fixed
+/// sizes use plain arrays, which run() copies into a local variable for the whole call: the
+/// compiler then keeps them in registers across samples. On the filter's members it could not,
+/// since an output span might alias them; and Eigen's fixed-size version of this filter stored
+/// entries one by one and reloaded them as packed vectors, stalling on store forwarding (it ran
+/// at about 0.7 of this one's speed). Dynamic sizes use vectors, sized once.
+template <int N>
+struct PseudoModelWork {
+    static constexpr bool fixed = N != Eigen::Dynamic;
+    template <int K>
+    using Array = std::conditional_t<K == Eigen::Dynamic, std::vector<double>,
+                                     std::array<double, static_cast<std::size_t>(K < 0 ? 0 : K)>>;
+
+    Array<N> x, h, pht;
+    Array<size_if_fixed(N, N*(N + 1) / 2)> p;
+    Array<size_if_fixed(N, N - 1)> j, pj; // over [k, o]
+    Array<size_if_fixed(N, (N - 2) * (N - 2))> phi, phi_p;
+    Array<size_if_fixed(N, (N - 1) * (N - 2) / 2)> q; // Q_o, packed
+    Array<size_if_fixed(N, N - 2)> h_o, prev_h_o, ko, xo;
+    double q_a = 0.0, q_k = 0.0, prev_z = 0.0;
+    bool have_prev_z = false;
+    std::size_t samples = 0, adaptations = 0;
+
+    explicit PseudoModelWork(std::size_t n) {
+        if constexpr (fixed) {
+            (void)n;
+            for (auto* a : {&x, &h, &pht}) a->fill(0.0);
+            p.fill(0.0);
+            j.fill(0.0);
+            pj.fill(0.0);
+            phi.fill(0.0);
+            phi_p.fill(0.0);
+            q.fill(0.0);
+            for (auto* a : {&h_o, &prev_h_o, &ko, &xo}) a->fill(0.0);
+        } else {
+            const std::size_t o = n - 2;
+            for (auto* a : {&x, &h, &pht}) a->assign(n, 0.0);
+            p.assign(n * (n + 1) / 2, 0.0);
+            j.assign(n - 1, 0.0);
+            pj.assign(n - 1, 0.0);
+            phi.assign(o * o, 0.0);
+            phi_p.assign(o * o, 0.0);
+            q.assign(o * (o + 1) / 2, 0.0);
+            for (auto* a : {&h_o, &prev_h_o, &ko, &xo}) a->assign(o, 0.0);
+        }
+    }
+};
+
+/// N: total states (Eigen::Dynamic above max_fixed_states).
 template <int N>
 class PseudoModelImpl final : public PseudoModelFilter {
-    static constexpr int S = N == Eigen::Dynamic ? Eigen::Dynamic : N - 1; // [k, o]
-    static constexpr int O = N == Eigen::Dynamic ? Eigen::Dynamic : N - 2; // o
-    using StateVector = Eigen::Matrix<double, N, 1>;
-    using StateMatrix = Eigen::Matrix<double, N, N>;
-    using SubRow = Eigen::Matrix<double, 1, S>;
-    using OffsetRow = Eigen::Matrix<double, 1, O>;
-    using OffsetVector = Eigen::Matrix<double, O, 1>;
+    using Work = PseudoModelWork<N>;
 
 public:
     PseudoModelImpl(const Model& offset, const PseudoModelOptions& options, double r)
         : model_(offset)
         , options_(options)
         , cache_(model_, options.cache_size)
-        , no_(static_cast<Eigen::Index>(model_.state_size()))
-        , ns_(no_ + 1)
-        , n_(no_ + 2)
-        , r_(r) {
-        x_.resize(n_);
-        p_.resize(n_, n_);
-        j_.resize(ns_);
-        pj_.resize(ns_);
-        h_o_.resize(no_);
-        phi_o_.resize(no_, no_);
-        q_o_.resize(no_, no_);
-        oo_.resize(no_, no_);
-        ko_.resize(no_);
-        xo_.resize(no_);
-        prev_h_o_.resize(no_);
-        h_.resize(n_);
-        pht_.resize(n_);
-        h_dyn_.resize(1, no_);
-
-        x0_ = StateVector::Zero(n_);
-        p0_ = StateMatrix::Zero(n_, n_);
-        x0_(0) = options.sensitivity;
-        p0_(0, 0) = options.sensitivity_variance;
-        if (no_ > 0) {
-            x0_.segment(1, no_) = model_.initial_mean();
-            p0_.block(1, 1, no_, no_) = model_.initial_covariance(options.dt);
+        , n_(model_.state_size() + 2)
+        , r_(r)
+        , h_dyn_(1, static_cast<Eigen::Index>(n_ - 2))
+        , initial_(n_)
+        , work_(n_) {
+        const std::size_t no = n_ - 2, a = n_ - 1;
+        initial_.x[0] = options.sensitivity;
+        p(initial_, 0, 0) = options.sensitivity_variance;
+        if (no > 0) {
+            const Vector mean = model_.initial_mean();
+            const Matrix p0 = model_.initial_covariance(options.dt);
+            for (std::size_t i = 0; i < no; ++i) {
+                initial_.x[1 + i] = mean(static_cast<Eigen::Index>(i));
+                for (std::size_t j = i; j < no; ++j)
+                    p(initial_, 1 + i, 1 + j) =
+                        p0(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j));
+            }
         }
-        x0_(n_ - 1) = options.signal_initial;
-        p0_(n_ - 1, n_ - 1) =
+        initial_.x[a] = options.signal_initial;
+        p(initial_, a, a) =
             options.signal_initial_variance.value_or(model_.default_initial_variance());
-        load_offset_row(options.t0);
-        prev_h_o_ = h_o_;
-        load_transition(options.dt);
-        reset();
+        load_offset_row(options.t0, initial_);
+        initial_.prev_h_o = initial_.h_o;
+        load_transition(options.dt, initial_);
+        work_ = initial_;
     }
     PseudoModelImpl(const PseudoModelImpl&) = delete;
     PseudoModelImpl& operator=(const PseudoModelImpl&) = delete;
 
-    std::size_t state_size() const override { return static_cast<std::size_t>(n_); }
-    Vector state() const override { return x_; }
-    Matrix covariance() const override { return p_; }
-    std::size_t samples() const override { return samples_; }
+    std::size_t state_size() const override { return n_; }
+    Vector state() const override {
+        Vector x(static_cast<Eigen::Index>(n_));
+        for (std::size_t i = 0; i < n_; ++i) x(static_cast<Eigen::Index>(i)) = work_.x[i];
+        return x;
+    }
+    Matrix covariance() const override {
+        Matrix full(static_cast<Eigen::Index>(n_), static_cast<Eigen::Index>(n_));
+        for (std::size_t i = 0; i < n_; ++i)
+            for (std::size_t j = 0; j < n_; ++j)
+                full(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = sym(work_, i, j);
+        return full;
+    }
+    std::size_t samples() const override { return work_.samples; }
     const Model& offset_model() const override { return model_; }
     double measurement_variance() const override { return r_; }
     std::size_t discretizations() const override { return cache_.computations(); }
-    std::size_t adaptations() const override { return adaptations_; }
-
-    void reset() {
-        x_ = x0_;
-        p_ = p0_;
-        samples_ = 0;
-        have_last_t_ = false;
-        have_prev_z_ = false;
-    }
+    std::size_t adaptations() const override { return work_.adaptations; }
 
     void run(std::span<const double> z, const PseudoModelOutputs& out,
              std::span<const double> timestamps) override {
         const std::size_t count = z.size();
-        const auto n = static_cast<std::size_t>(n_);
         if (!timestamps.empty() && timestamps.size() != count)
             throw std::invalid_argument("pseudo-model got " + std::to_string(timestamps.size()) +
                                         " timestamps for " + std::to_string(count) + " samples");
-        require_output_size(out.state, count, n, "pseudo-model", "state");
-        require_output_size(out.covariance, count, n * n, "pseudo-model", "covariance");
+        require_output_size(out.state, count, n_, "pseudo-model", "state");
+        require_output_size(out.covariance, count, n_ * n_, "pseudo-model", "covariance");
         using Named = std::pair<std::span<double>, const char*>;
         for (const Named& e :
              std::initializer_list<Named>{{out.signal, "signal"},
@@ -217,212 +265,262 @@ public:
                                           {out.nis, "nis"},
                                           {out.log_likelihood, "log_likelihood"}})
             require_output_size(e.first, count, 1, "pseudo-model", e.second);
-
-        const bool time_varying = model_.time_varying_output();
-        const bool needs_dt =
-            model_.depends_on_dt() || options_.signal_q != 0.0 || options_.sensitivity_q != 0.0;
-        const bool want_llf = !out.log_likelihood.empty();
-        constexpr double nan = std::numeric_limits<double>::quiet_NaN();
-        const Eigen::Index a = n_ - 1;
-        for (std::size_t k = 0; k < count; ++k) {
-            const std::size_t sample = samples_;
-            double t = options_.t0 + static_cast<double>(sample) * options_.dt;
-            double dt = options_.dt;
-            if (!timestamps.empty()) {
-                t = timestamps[k];
-                if (!std::isfinite(t) || (have_last_t_ && !(t > last_t_)))
-                    throw DataError("sample " + std::to_string(sample) + ": timestamp " +
-                                    std::to_string(t) + " does not follow " +
-                                    std::to_string(last_t_) +
-                                    " (timestamps must be finite and increasing)");
-                if (have_last_t_) dt = t - last_t_;
-                if (needs_dt) load_transition(dt);
-                last_t_ = t;
-                have_last_t_ = true;
+        if constexpr (Work::fixed) {
+            Work w = work_; // see PseudoModelWork
+            try {
+                run_on(w, z, out, timestamps);
+            } catch (...) {
+                work_ = w;
+                throw;
             }
-            if (time_varying) load_offset_row(t);
-            predict(sample);
-
-            const double zk = z[k];
-            double nis = nan, llf = 0.0, innovation = nan, s = nan;
-            if (!std::isnan(zk)) {
-                const double kk = x_(0);
-                const double b = no_ > 0 ? h_o_.dot(offset_states()) : 0.0;
-                innovation = zk - (kk * x_(a) + b);
-                h_(0) = x_(a);
-                if (no_ > 0) h_.template segment<O>(1, no_) = h_o_.transpose();
-                h_(a) = kk;
-                pht_.noalias() = p_ * h_;
-                s = h_.dot(pht_) + r_;
-                if (!(s > 0.0) || !std::isfinite(s))
-                    throw ProcessingError("sample " + std::to_string(sample) +
-                                          ": the pseudo-model's innovation variance is " +
-                                          std::to_string(s) + " (the filter diverged)");
-                if (options_.adaptive_gate > 0.0 &&
-                    innovation * innovation > options_.adaptive_gate * s &&
-                    options_.adaptive_signal_variance > q_a_) {
-                    // P_aa += extra changes P H' only in its signal entry, and S by extra H_a^2.
-                    const double extra = options_.adaptive_signal_variance - q_a_;
-                    p_(a, a) += extra;
-                    pht_(a) += extra * h_(a);
-                    s += extra * h_(a) * h_(a);
-                    ++adaptations_;
-                }
-                const double inv_s = 1.0 / s;
-                x_.noalias() += pht_ * (innovation * inv_s);
-                // One triangle, mirrored: P stays exactly symmetric. The bound is a constant for
-                // fixed sizes, so the compiler unrolls the loops.
-                const Eigen::Index states = N == Eigen::Dynamic ? n_ : N;
-                for (Eigen::Index j = 0; j < states; ++j) {
-                    const double scaled = pht_(j) * inv_s;
-                    for (Eigen::Index i = 0; i <= j; ++i) {
-                        p_(i, j) -= pht_(i) * scaled;
-                        p_(j, i) = p_(i, j);
-                    }
-                }
-                nis = innovation * innovation * inv_s;
-                if (want_llf) llf = -0.5 * (std::log(2.0 * std::numbers::pi) + std::log(s) + nis);
-                if (!(std::abs(x_(0)) > 0.0) || !std::isfinite(x_(0)))
-                    throw ProcessingError(
-                        "sample " + std::to_string(sample) + ": the sensitivity estimate reached " +
-                        std::to_string(x_(0)) + "; the pseudo-model divides by it");
-                prev_z_ = zk;
-                have_prev_z_ = true;
-            } else {
-                have_prev_z_ = false;
-            }
-            if (time_varying) prev_h_o_ = h_o_;
-            ++samples_;
-            write(out, k, innovation, s, nis, llf);
+            work_ = w;
+        } else {
+            run_on(work_, z, out, timestamps);
         }
     }
 
 private:
-    void load_transition(double dt) {
-        if (std::abs(dt - loaded_dt_) <= DiscretizationCache::same_period * dt) return;
-        if (no_ > 0) {
-            const DiscretizationCache::Entry& e = cache_.get(dt);
-            phi_o_ = e.phi;
-            q_o_ = e.q;
+    /// The state size: a constant for fixed sizes, so that every loop below has constant bounds.
+    std::size_t size() const {
+        if constexpr (Work::fixed) return N;
+        return n_;
+    }
+    /// P(i, j), i <= j.
+    double& p(Work& w, std::size_t i, std::size_t j) const {
+        return w.p[packed_upper(size(), i, j)];
+    }
+    double sym(const Work& w, std::size_t i, std::size_t j) const {
+        return i <= j ? w.p[packed_upper(size(), i, j)] : w.p[packed_upper(size(), j, i)];
+    }
+    [[gnu::always_inline]] inline void run_on(Work& w, std::span<const double> z,
+                                              const PseudoModelOutputs& out,
+                                              std::span<const double> timestamps) {
+        const bool time_varying = model_.time_varying_output();
+        const bool needs_dt =
+            model_.depends_on_dt() || options_.signal_q != 0.0 || options_.sensitivity_q != 0.0;
+        constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+        const PseudoModelOutputs o = out; // not reloaded after each store into the outputs
+        const bool want_llf = !o.log_likelihood.empty();
+        const std::size_t n = size(), a = n - 1;
+        for (std::size_t k = 0; k < z.size(); ++k) {
+            const std::size_t sample = w.samples;
+            double t = options_.t0 + static_cast<double>(sample) * options_.dt;
+            if (!timestamps.empty()) {
+                t = timestamps[k];
+                if (!std::isfinite(t) || (have_last_t_ && !(t > last_t_)))
+                    fail_timestamp(sample, t);
+                if (have_last_t_ && needs_dt) load_transition(t - last_t_, w);
+                last_t_ = t;
+                have_last_t_ = true;
+            }
+            if (time_varying) load_offset_row(t, w);
+            predict(w, sample);
+
+            const double zk = z[k];
+            double nis = nan, llf = 0.0, innovation = nan, s = nan;
+            if (!std::isnan(zk)) {
+                const double kk = w.x[0];
+                double b = 0.0;
+                for (std::size_t i = 0; i + 2 < n; ++i) b += w.h_o[i] * w.x[1 + i];
+                innovation = zk - (kk * w.x[a] + b);
+                w.h[0] = w.x[a];
+                for (std::size_t i = 0; i + 2 < n; ++i) w.h[1 + i] = w.h_o[i];
+                w.h[a] = kk;
+                s = r_;
+                for (std::size_t i = 0; i < n; ++i) {
+                    double v = 0.0;
+                    for (std::size_t j = 0; j < n; ++j) v += sym(w, i, j) * w.h[j];
+                    w.pht[i] = v;
+                    s += w.h[i] * v;
+                }
+                if (!(s > 0.0) || !std::isfinite(s)) fail_innovation_variance(sample, s);
+                if (options_.adaptive_gate > 0.0 &&
+                    innovation * innovation > options_.adaptive_gate * s &&
+                    options_.adaptive_signal_variance > w.q_a) {
+                    // P_aa += extra changes P H' only in its signal entry, and S by extra H_a^2.
+                    const double extra = options_.adaptive_signal_variance - w.q_a;
+                    p(w, a, a) += extra;
+                    w.pht[a] += extra * w.h[a];
+                    s += extra * w.h[a] * w.h[a];
+                    ++w.adaptations;
+                }
+                const double inv_s = 1.0 / s, gain = innovation * inv_s;
+                for (std::size_t i = 0; i < n; ++i) w.x[i] += w.pht[i] * gain;
+                // The Joseph form for the optimal gain, P - (P H')(P H')' / S, on the triangle.
+                for (std::size_t i = 0; i < n; ++i) {
+                    const double scaled = w.pht[i] * inv_s;
+                    for (std::size_t j = i; j < n; ++j) p(w, i, j) -= scaled * w.pht[j];
+                }
+                nis = innovation * gain;
+                if (want_llf) llf = -0.5 * (std::log(2.0 * std::numbers::pi) + std::log(s) + nis);
+                if (!(std::abs(w.x[0]) > 0.0) || !std::isfinite(w.x[0]))
+                    fail_sensitivity(sample, w.x[0]);
+                w.prev_z = zk;
+                w.have_prev_z = true;
+            } else {
+                w.have_prev_z = false;
+            }
+            if (time_varying) w.prev_h_o = w.h_o;
+            ++w.samples;
+            write(w, o, k, innovation, s, nis, llf);
         }
-        q_k_ = options_.sensitivity_q * dt;
-        q_a_ = options_.signal_variance_per_step + options_.signal_q * dt;
+    }
+
+    /// Loads Phi_o, Q_o and the process noises of k and a for the step dt into w (from the
+    /// cache, when dt differs from the step loaded last).
+    void load_transition(double dt, Work& w) {
+        if (std::abs(dt - loaded_dt_) <= DiscretizationCache::same_period * dt) return;
+        const std::size_t no = n_ - 2;
+        if (no > 0) {
+            const DiscretizationCache::Entry& e = cache_.get(dt);
+            for (std::size_t i = 0; i < no; ++i)
+                for (std::size_t j = 0; j < no; ++j) {
+                    const auto r = static_cast<Eigen::Index>(i), c = static_cast<Eigen::Index>(j);
+                    w.phi[i * no + j] = e.phi(r, c);
+                    if (j >= i) w.q[packed_upper(no, i, j)] = e.q(r, c);
+                }
+        }
+        w.q_k = options_.sensitivity_q * dt;
+        w.q_a = options_.signal_variance_per_step + options_.signal_q * dt;
         loaded_dt_ = dt;
     }
 
-    void load_offset_row(double t) {
-        if (no_ == 0) return;
+    void load_offset_row(double t, Work& w) {
+        const std::size_t no = n_ - 2;
+        if (no == 0) return;
         model_.measurement_matrix(t, h_dyn_);
-        h_o_ = h_dyn_;
+        for (std::size_t i = 0; i < no; ++i) w.h_o[i] = h_dyn_(0, static_cast<Eigen::Index>(i));
     }
 
-    /// The offset states o, a fixed-size segment of x when N is fixed.
-    auto offset_states() { return x_.template segment<O>(1, no_); }
-
-    void predict(std::size_t sample) {
-        const Eigen::Index a = n_ - 1;
-        const double kk = x_(0);
-        const double inv_k = 1.0 / kk; // one division: they dominate a step's cost
-        const bool from_measurement = have_prev_z_;
-        // The signal's Jacobian row over [k, o] (zero for the random-walk fallback).
-        double a_next = x_(a), f_aa = 1.0, q_aa = q_a_;
-        if (from_measurement) {
-            const double b = no_ > 0 ? prev_h_o_.dot(offset_states()) : 0.0;
-            a_next = (prev_z_ - b) * inv_k;
-            j_(0) = -a_next * inv_k;
-            if (no_ > 0) j_.template segment<O>(1, no_) = prev_h_o_ * -inv_k;
+    // F = [1 0 0; 0 Phi_o 0; J f_aa]: the [k, o] block is block-diagonal and the signal row is J
+    // (with f_aa = 0, except on the random-walk fallback). P^- = F P F' + Q, block by block.
+    void predict(Work& w, std::size_t sample) const {
+        const std::size_t n = size(), no = n - 2, ns = n - 1, a = n - 1;
+        const double inv_k = 1.0 / w.x[0]; // one division: they dominate a step's cost
+        double a_next = w.x[a], f_aa = 1.0, q_aa = w.q_a;
+        if (w.have_prev_z) {
+            double b = 0.0;
+            for (std::size_t i = 0; i < no; ++i) b += w.prev_h_o[i] * w.x[1 + i];
+            a_next = (w.prev_z - b) * inv_k;
+            w.j[0] = -a_next * inv_k;
+            for (std::size_t i = 0; i < no; ++i) w.j[1 + i] = -w.prev_h_o[i] * inv_k;
             f_aa = 0.0;
             if (options_.correlation == NoiseCorrelation::ignored) q_aa += r_ * inv_k * inv_k;
         } else {
-            j_.setZero();
+            for (std::size_t i = 0; i < ns; ++i) w.j[i] = 0.0;
             q_aa += r_ * inv_k * inv_k;
         }
-        if (!std::isfinite(a_next))
-            throw ProcessingError("sample " + std::to_string(sample) +
-                                  ": the pseudo-model's signal prediction is not finite");
+        if (!std::isfinite(a_next)) fail_signal_prediction(sample);
 
-        // F = [1 0 0; 0 Phi_o 0; J f_aa]: the [k, o] block is block-diagonal and the signal row
-        // is J. Blocks have compile-time sizes when N is fixed (S = N - 1, O = N - 2).
-        auto p_ss = p_.template topLeftCorner<S, S>(ns_, ns_);
-        auto p_sa = p_.template topRightCorner<S, 1>(ns_, 1);
-        // P_sa' = F_ss (P_ss J' + P_sa f_aa); P_aa' = J P_ss J' + 2 f_aa J P_sa + f_aa^2 P_aa + q.
-        pj_.noalias() = p_ss * j_.transpose();
-        const double p_aa = p_(a, a);
-        const double jpsa = j_.dot(p_sa.col(0));
-        const double new_aa = j_.dot(pj_) + 2.0 * f_aa * jpsa + f_aa * f_aa * p_aa + q_aa;
-        pj_ += f_aa * p_sa.col(0);
-        p_(0, a) = pj_(0);
-        p_(0, 0) += q_k_;
-        if (no_ > 0) {
-            auto p_oo = p_.template block<O, O>(1, 1, no_, no_);
-            p_.template block<O, 1>(1, a, no_, 1).noalias() =
-                phi_o_ * pj_.template segment<O>(1, no_);
-            ko_.noalias() = p_.template block<1, O>(0, 1, 1, no_) * phi_o_.transpose();
-            p_.template block<1, O>(0, 1, 1, no_) = ko_;
-            p_.template block<O, 1>(1, 0, no_, 1) = ko_.transpose();
-            oo_.noalias() = phi_o_ * p_oo;
-            p_oo.noalias() = oo_ * phi_o_.transpose();
-            p_oo += q_o_;
+        // pj = P_ss J' + f_aa P_sa; P_aa' = J P_ss J' + 2 f_aa J P_sa + f_aa^2 P_aa + q_aa.
+        double new_aa = f_aa * f_aa * p(w, a, a) + q_aa;
+        for (std::size_t i = 0; i < ns; ++i) {
+            double v = 0.0;
+            for (std::size_t j = 0; j < ns; ++j) v += sym(w, i, j) * w.j[j];
+            new_aa += w.j[i] * (v + 2.0 * f_aa * p(w, i, a));
+            w.pj[i] = v + f_aa * p(w, i, a);
         }
-        p_.template bottomLeftCorner<1, S>(1, ns_) = p_sa.transpose();
-        p_(a, a) = new_aa;
+        // P_sa' = F_ss pj; P_ko' = P_ko Phi_o'; P_oo' = Phi_o P_oo Phi_o' + Q_o.
+        p(w, 0, a) = w.pj[0];
+        for (std::size_t i = 0; i < no; ++i) {
+            double v = 0.0, ko = 0.0;
+            for (std::size_t j = 0; j < no; ++j) {
+                v += w.phi[i * no + j] * w.pj[1 + j];
+                ko += p(w, 0, 1 + j) * w.phi[i * no + j];
+            }
+            p(w, 1 + i, a) = v;
+            w.ko[i] = ko;
+            for (std::size_t j = 0; j < no; ++j) {
+                double t = 0.0;
+                for (std::size_t l = 0; l < no; ++l) t += w.phi[i * no + l] * sym(w, 1 + l, 1 + j);
+                w.phi_p[i * no + j] = t;
+            }
+        }
+        for (std::size_t i = 0; i < no; ++i) {
+            p(w, 0, 1 + i) = w.ko[i];
+            for (std::size_t j = i; j < no; ++j) {
+                double v = w.q[packed_upper(no, i, j)];
+                for (std::size_t l = 0; l < no; ++l) v += w.phi_p[i * no + l] * w.phi[j * no + l];
+                p(w, 1 + i, 1 + j) = v;
+            }
+        }
+        p(w, 0, 0) += w.q_k;
+        p(w, a, a) = new_aa;
 
-        if (no_ > 0) {
-            xo_.noalias() = phi_o_ * offset_states();
-            offset_states() = xo_;
+        for (std::size_t i = 0; i < no; ++i) {
+            double v = 0.0;
+            for (std::size_t j = 0; j < no; ++j) v += w.phi[i * no + j] * w.x[1 + j];
+            w.xo[i] = v;
         }
-        x_(a) = a_next;
+        for (std::size_t i = 0; i < no; ++i) w.x[1 + i] = w.xo[i];
+        w.x[a] = a_next;
     }
 
-    void write(const PseudoModelOutputs& out, std::size_t k, double innovation, double s,
-               double nis, double llf) {
-        const auto n = static_cast<std::size_t>(n_);
-        const Eigen::Index a = n_ - 1;
+    void write(const Work& w, const PseudoModelOutputs& out, std::size_t k, double innovation,
+               double s, double nis, double llf) const {
+        const std::size_t n = size(), no = n - 2, a = n - 1;
         if (!out.state.empty())
-            for (std::size_t i = 0; i < n; ++i)
-                out.state[k * n + i] = x_(static_cast<Eigen::Index>(i));
+            for (std::size_t i = 0; i < n; ++i) out.state[k * n + i] = w.x[i];
         if (!out.covariance.empty())
-            for (Eigen::Index i = 0; i < n_; ++i)
-                for (Eigen::Index j = 0; j < n_; ++j)
-                    out.covariance[k * n * n + static_cast<std::size_t>(i * n_ + j)] = p_(i, j);
-        if (!out.signal.empty()) out.signal[k] = x_(a);
-        if (!out.signal_std.empty()) out.signal_std[k] = std::sqrt(std::max(0.0, p_(a, a)));
-        if (!out.sensitivity.empty()) out.sensitivity[k] = x_(0);
+            for (std::size_t i = 0; i < n; ++i)
+                for (std::size_t j = 0; j < n; ++j)
+                    out.covariance[(k * n + i) * n + j] = sym(w, i, j);
+        if (!out.signal.empty()) out.signal[k] = w.x[a];
+        if (!out.signal_std.empty()) out.signal_std[k] = std::sqrt(std::max(0.0, sym(w, a, a)));
+        if (!out.sensitivity.empty()) out.sensitivity[k] = w.x[0];
         if (!out.sensitivity_std.empty())
-            out.sensitivity_std[k] = std::sqrt(std::max(0.0, p_(0, 0)));
-        if (!out.offset.empty()) out.offset[k] = no_ > 0 ? h_o_.dot(offset_states()) : 0.0;
-        if (!out.offset_std.empty())
-            out.offset_std[k] =
-                no_ > 0 ? std::sqrt(std::max(0.0, (h_o_ * p_.template block<O, O>(1, 1, no_, no_) *
-                                                   h_o_.transpose())(0, 0)))
-                        : 0.0;
+            out.sensitivity_std[k] = std::sqrt(std::max(0.0, sym(w, 0, 0)));
+        if (!out.offset.empty()) {
+            double b = 0.0;
+            for (std::size_t i = 0; i < no; ++i) b += w.h_o[i] * w.x[1 + i];
+            out.offset[k] = b;
+        }
+        if (!out.offset_std.empty()) {
+            double var = 0.0;
+            for (std::size_t i = 0; i < no; ++i)
+                for (std::size_t j = 0; j < no; ++j)
+                    var += w.h_o[i] * sym(w, 1 + i, 1 + j) * w.h_o[j];
+            out.offset_std[k] = std::sqrt(std::max(0.0, var));
+        }
         if (!out.innovation.empty()) out.innovation[k] = innovation;
         if (!out.innovation_variance.empty()) out.innovation_variance[k] = s;
         if (!out.nis.empty()) out.nis[k] = nis;
         if (!out.log_likelihood.empty()) out.log_likelihood[k] = llf;
     }
 
+    // The failures, out of the sample loop's way.
+    [[noreturn, gnu::noinline, gnu::cold]] void fail_timestamp(std::size_t sample, double t) const {
+        throw DataError("sample " + std::to_string(sample) + ": timestamp " + std::to_string(t) +
+                        " does not follow " + std::to_string(last_t_) +
+                        " (timestamps must be finite and increasing)");
+    }
+    [[noreturn, gnu::noinline, gnu::cold]] static void fail_innovation_variance(std::size_t sample,
+                                                                                double s) {
+        throw ProcessingError("sample " + std::to_string(sample) +
+                              ": the pseudo-model's innovation variance is " + std::to_string(s) +
+                              " (the filter diverged)");
+    }
+    [[noreturn, gnu::noinline, gnu::cold]] static void fail_sensitivity(std::size_t sample,
+                                                                        double k) {
+        throw ProcessingError("sample " + std::to_string(sample) +
+                              ": the sensitivity estimate reached " + std::to_string(k) +
+                              "; the pseudo-model divides by it");
+    }
+    [[noreturn, gnu::noinline, gnu::cold]] static void fail_signal_prediction(std::size_t sample) {
+        throw ProcessingError("sample " + std::to_string(sample) +
+                              ": the pseudo-model's signal prediction is not finite");
+    }
+
     Model model_;
     PseudoModelOptions options_;
     DiscretizationCache cache_;
-    Eigen::Index no_, ns_, n_;
+    std::size_t n_;
     double r_;
-    double q_a_ = 0.0;
-    StateVector x_, x0_;
-    StateMatrix p_, p0_;
-    Eigen::Matrix<double, O, O> phi_o_, q_o_, oo_;
-    OffsetRow ko_;
-    OffsetVector xo_;
-    double q_k_ = 0.0;
-    SubRow j_;
-    Eigen::Matrix<double, S, 1> pj_;
-    OffsetRow h_o_, prev_h_o_;
     Matrix h_dyn_;
-    Eigen::Matrix<double, N, 1> h_, pht_;
+    Work initial_, work_;
     double loaded_dt_ = std::numeric_limits<double>::quiet_NaN();
-    std::size_t samples_ = 0, adaptations_ = 0;
-    double last_t_ = 0.0, prev_z_ = 0.0;
-    bool have_last_t_ = false, have_prev_z_ = false;
+    double last_t_ = 0.0;
+    bool have_last_t_ = false;
 };
 
 template <int N>
