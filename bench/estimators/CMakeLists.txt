@@ -3,7 +3,7 @@
 # benchmark when a Python with statsmodels is found). Self-timed, best of N, interleaved: each
 # ratio needs both sides measured back to back and printed in one table. See README.md.
 add_executable(sensorflow_bench_estimators bench_estimators.cpp)
-target_link_libraries(sensorflow_bench_estimators PRIVATE sensorflow::runtime sensorflow::estimation_filters)
+target_link_libraries(sensorflow_bench_estimators PRIVATE sensorflow::runtime sensorflow::estimation_compiled)
 sensorflow_strict_warnings(sensorflow_bench_estimators)
 
 # The benchmark loads the real plugins from the build tree; it finds them by this path relative

@@ -1,15 +1,16 @@
-# The estimation library's filter factories, compiled once for this project's own targets (see
-# framework/include/sensorflow/estimation/fixed_sizes.hpp). Every target that links
-# sensorflow::estimation_filters sees the factories as declarations only; without this, each
-# translation unit that includes the filters' headers compiles every fixed-size filter, which
-# took most of the build's time. Out-of-tree plugins use the header-only SDK unchanged.
-add_library(sensorflow_estimation_filters STATIC kalman_filters.cpp pseudo_model_filters.cpp)
-add_library(sensorflow::estimation_filters ALIAS sensorflow_estimation_filters)
-target_link_libraries(sensorflow_estimation_filters PUBLIC sensorflow::sdk)
-target_compile_definitions(sensorflow_estimation_filters
-  PUBLIC SENSORFLOW_ESTIMATION_FILTERS_ELSEWHERE
-  PRIVATE SENSORFLOW_ESTIMATION_DEFINE_FILTERS)
-sensorflow_strict_warnings(sensorflow_estimation_filters)
+# The estimation library's heavy non-template code (the filter factories, the linear algebra),
+# compiled once for this project's own targets (see
+# framework/include/sensorflow/estimation/separate_compilation.hpp). Every target that links
+# sensorflow::estimation_compiled sees those functions as declarations only; without it, each
+# translation unit that includes the estimation headers compiles them all, which took most of the
+# build's time. Out-of-tree plugins use the header-only SDK unchanged.
+add_library(sensorflow_estimation_compiled STATIC
+  linalg.cpp kalman_filters.cpp pseudo_model_filters.cpp)
+add_library(sensorflow::estimation_compiled ALIAS sensorflow_estimation_compiled)
+target_link_libraries(sensorflow_estimation_compiled PUBLIC sensorflow::sdk)
+target_compile_definitions(sensorflow_estimation_compiled
+  PUBLIC SENSORFLOW_ESTIMATION_COMPILED_ELSEWHERE)
+sensorflow_strict_warnings(sensorflow_estimation_compiled)
 # Linked into plugins (shared modules): nothing of it is exported from them.
-set_target_properties(sensorflow_estimation_filters PROPERTIES
+set_target_properties(sensorflow_estimation_compiled PROPERTIES
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)

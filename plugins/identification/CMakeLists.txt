@@ -4,4 +4,5 @@
 add_subdirectory(analysis)
 sensorflow_add_plugin(identification
   SOURCES sinks/identification_plugin.cpp sinks/arma_model_file.cpp
-  LIBRARIES sensorflow::identification_analysis tomlplusplus::tomlplusplus)
+  LIBRARIES sensorflow::identification_analysis sensorflow::estimation_compiled
+            tomlplusplus::tomlplusplus)

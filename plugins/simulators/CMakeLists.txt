@@ -3,3 +3,4 @@
 # through the estimation library's Simulator, so that a graph states one model for simulation and
 # filtering and both agree on its discretization.
 sensorflow_add_plugin(simulators SOURCES simulators_plugin.cpp)
+target_link_libraries(simulators PRIVATE sensorflow::estimation_compiled)

@@ -9,13 +9,14 @@ sensorflow_add_test(estimation_tests
     test_filter_statistics.cpp
     test_ekf.cpp
     test_smoother.cpp
-  LIBRARIES sensorflow::estimation_filters tomlplusplus::tomlplusplus)
+  LIBRARIES sensorflow::estimation_compiled tomlplusplus::tomlplusplus)
 
 # Its own executable: EIGEN_RUNTIME_NO_MALLOC changes Eigen's inline allocation functions, which
-# must not be mixed with other translation units' copies (so it does not link the compiled
-# filters; it instantiates the two it checks itself and needs the factories declared only).
+# must not be mixed with other translation units' copies. So it does not link the compiled
+# estimation library: it defines the linear algebra itself, instantiates the filters it checks
+# and leaves the factories, which it does not call, declared only.
 sensorflow_add_test(estimation_no_allocation_tests
   SOURCES test_no_allocation.cpp allocation_counter.cpp
   LIBRARIES sensorflow::sdk)
 target_compile_definitions(estimation_no_allocation_tests PRIVATE
-  SENSORFLOW_ESTIMATION_FILTERS_ELSEWHERE)
+  SENSORFLOW_ESTIMATION_COMPILED_ELSEWHERE SENSORFLOW_ESTIMATION_DEFINE_LINALG)

@@ -131,95 +131,99 @@ TEST_CASE("pseudo-model EKF equals the dense textbook EKF, regular and irregular
     };
     for (const bool irregular : {false, true})
         for (const bool modelled : {true, false})
-            for (const bool dynamic : {false, true}) {
-                CAPTURE(irregular);
-                CAPTURE(modelled);
-                CAPTURE(dynamic);
-                est::PseudoModelOptions o;
-                o.dt = 0.5;
-                o.sensitivity = 1.2;
-                o.sensitivity_variance = 1e-3;
-                o.sensitivity_q = 1e-5;
-                o.signal_variance_per_step = 1e-3;
-                o.signal_q = 2e-3;
-                o.measurement_variance = 4e-3;
-                o.signal_initial_variance = 100.0;
-                o.correlation =
-                    modelled ? est::NoiseCorrelation::modelled : est::NoiseCorrelation::ignored;
-                // The factory's filter (fixed-size where the build has 5 states fixed) and the
-                // dynamic-size code, which larger offset models take.
-                std::unique_ptr<est::PseudoModelFilter> filter =
-                    dynamic ? std::make_unique<est::detail::PseudoModelImpl<Eigen::Dynamic>>(
-                                  model, o, *o.measurement_variance)
-                            : est::make_pseudo_model_filter(model, o);
-                REQUIRE(filter->state_size() == 5);
+            for (const bool dynamic : {false, true})
+                for (const bool known_k : {false, true}) {
+                    CAPTURE(irregular);
+                    CAPTURE(modelled);
+                    CAPTURE(dynamic);
+                    CAPTURE(known_k); // the filter's arithmetic without the sensitivity's row
+                    est::PseudoModelOptions o;
+                    o.dt = 0.5;
+                    o.sensitivity = 1.2;
+                    o.sensitivity_variance = known_k ? 0.0 : 1e-3;
+                    o.sensitivity_q = known_k ? 0.0 : 1e-5;
+                    o.signal_variance_per_step = 1e-3;
+                    o.signal_q = 2e-3;
+                    o.measurement_variance = 4e-3;
+                    o.signal_initial_variance = 100.0;
+                    o.correlation =
+                        modelled ? est::NoiseCorrelation::modelled : est::NoiseCorrelation::ignored;
+                    // The factory's filter (fixed-size where the build has 5 states fixed) and the
+                    // dynamic-size code, which larger offset models take.
+                    std::unique_ptr<est::PseudoModelFilter> filter =
+                        dynamic ? std::make_unique<est::detail::PseudoModelImpl<Eigen::Dynamic>>(
+                                      model, o, *o.measurement_variance)
+                                : est::make_pseudo_model_filter(model, o);
+                    REQUIRE(filter->state_size() == 5);
 
-                DenseReference ref;
-                ref.phi_q = phi_q;
-                ref.h_o = est::RowVector(3);
-                ref.h_o << 1, 1, 0;
-                ref.q_k = o.sensitivity_q;
-                ref.r = *o.measurement_variance;
-                ref.modelled = modelled;
-                ref.x = est::Vector::Zero(5);
-                ref.x(0) = o.sensitivity;
-                ref.p = est::Matrix::Zero(5, 5);
-                ref.p(0, 0) = o.sensitivity_variance;
-                ref.p(1, 1) = sigma * sigma;
-                ref.p(2, 2) = ref.p(3, 3) = 1.0;
-                ref.p(4, 4) = 100.0;
+                    DenseReference ref;
+                    ref.phi_q = phi_q;
+                    ref.h_o = est::RowVector(3);
+                    ref.h_o << 1, 1, 0;
+                    ref.q_k = o.sensitivity_q;
+                    ref.r = *o.measurement_variance;
+                    ref.modelled = modelled;
+                    ref.x = est::Vector::Zero(5);
+                    ref.x(0) = o.sensitivity;
+                    ref.p = est::Matrix::Zero(5, 5);
+                    ref.p(0, 0) = o.sensitivity_variance;
+                    ref.p(1, 1) = sigma * sigma;
+                    ref.p(2, 2) = ref.p(3, 3) = 1.0;
+                    ref.p(4, 4) = 100.0;
 
-                std::mt19937_64 rng(7);
-                std::normal_distribution<double> noise(0.0, 0.1);
-                std::uniform_int_distribution<int> pick(0, 2);
-                const std::size_t count = 300;
-                std::vector<double> z(count), t(count), x(count * 5), p(count * 25);
-                double now = 0.0;
-                for (std::size_t i = 0; i < count; ++i) {
-                    // Binary-exact periods, so that repeated steps are equal and hit the cache.
-                    const double periods[] = {0.5, 0.25, 1.75};
-                    now += irregular ? periods[pick(rng)] : 0.5;
-                    t[i] = now;
-                    z[i] = (i % 37 == 5 || i % 37 == 6)
-                               ? std::nan("")
-                               : 1.2 * std::sin(0.05 * now) + 0.3 + noise(rng);
-                }
-                // Two runs of the library (the split tests the state carried between chunks).
-                est::PseudoModelOutputs out;
-                out.state = x;
-                out.covariance = p;
-                const std::span<const double> times =
-                    irregular ? std::span<const double>(t) : std::span<const double>();
-                auto part = [&](std::size_t from, std::size_t n) {
-                    est::PseudoModelOutputs o2;
-                    o2.state = std::span(x).subspan(from * 5, n * 5);
-                    o2.covariance = std::span(p).subspan(from * 25, n * 25);
-                    filter->run(std::span(z).subspan(from, n), o2,
-                                irregular ? times.subspan(from, n) : std::span<const double>());
-                };
-                part(0, 123);
-                part(123, count - 123);
-
-                double worst_x = 0, worst_p = 0;
-                for (std::size_t i = 0; i < count; ++i) {
-                    const double dt = irregular ? (i == 0 ? o.dt : t[i] - t[i - 1]) : o.dt;
-                    ref.q_a = o.signal_variance_per_step + o.signal_q * dt;
-                    ref.step(z[i], dt);
-                    for (int r = 0; r < 5; ++r) {
-                        worst_x = std::max(
-                            worst_x, std::abs(x[i * 5 + static_cast<std::size_t>(r)] - ref.x(r)) /
-                                         (1.0 + std::abs(ref.x(r))));
-                        for (int c = 0; c < 5; ++c)
-                            worst_p = std::max(
-                                worst_p, std::abs(p[i * 25 + static_cast<std::size_t>(r * 5 + c)] -
-                                                  ref.p(r, c)) /
-                                             (1e-6 + std::abs(ref.p(r, c))));
+                    std::mt19937_64 rng(7);
+                    std::normal_distribution<double> noise(0.0, 0.1);
+                    std::uniform_int_distribution<int> pick(0, 2);
+                    const std::size_t count = 300;
+                    std::vector<double> z(count), t(count), x(count * 5), p(count * 25);
+                    double now = 0.0;
+                    for (std::size_t i = 0; i < count; ++i) {
+                        // Binary-exact periods, so that repeated steps are equal and hit the cache.
+                        const double periods[] = {0.5, 0.25, 1.75};
+                        now += irregular ? periods[pick(rng)] : 0.5;
+                        t[i] = now;
+                        z[i] = (i % 37 == 5 || i % 37 == 6)
+                                   ? std::nan("")
+                                   : 1.2 * std::sin(0.05 * now) + 0.3 + noise(rng);
                     }
+                    // Two runs of the library (the split tests the state carried between chunks).
+                    est::PseudoModelOutputs out;
+                    out.state = x;
+                    out.covariance = p;
+                    const std::span<const double> times =
+                        irregular ? std::span<const double>(t) : std::span<const double>();
+                    auto part = [&](std::size_t from, std::size_t n) {
+                        est::PseudoModelOutputs o2;
+                        o2.state = std::span(x).subspan(from * 5, n * 5);
+                        o2.covariance = std::span(p).subspan(from * 25, n * 25);
+                        filter->run(std::span(z).subspan(from, n), o2,
+                                    irregular ? times.subspan(from, n) : std::span<const double>());
+                    };
+                    part(0, 123);
+                    part(123, count - 123);
+
+                    double worst_x = 0, worst_p = 0;
+                    for (std::size_t i = 0; i < count; ++i) {
+                        const double dt = irregular ? (i == 0 ? o.dt : t[i] - t[i - 1]) : o.dt;
+                        ref.q_a = o.signal_variance_per_step + o.signal_q * dt;
+                        ref.step(z[i], dt);
+                        for (int r = 0; r < 5; ++r) {
+                            worst_x =
+                                std::max(worst_x, std::abs(x[i * 5 + static_cast<std::size_t>(r)] -
+                                                           ref.x(r)) /
+                                                      (1.0 + std::abs(ref.x(r))));
+                            for (int c = 0; c < 5; ++c)
+                                worst_p = std::max(
+                                    worst_p,
+                                    std::abs(p[i * 25 + static_cast<std::size_t>(r * 5 + c)] -
+                                             ref.p(r, c)) /
+                                        (1e-6 + std::abs(ref.p(r, c))));
+                        }
+                    }
+                    CHECK(worst_x < 1e-9);
+                    CHECK(worst_p < 1e-9);
+                    CHECK(filter->discretizations() == (irregular ? 3 : 1)); // 0.5, 0.25, 1.75
                 }
-                CHECK(worst_x < 1e-9);
-                CHECK(worst_p < 1e-9);
-                CHECK(filter->discretizations() == (irregular ? 3 : 1)); // 0.5, 0.25, 1.75
-            }
 }
 
 TEST_CASE(

@@ -12,6 +12,7 @@
 #include "sensorflow/estimation/kalman_core.hpp"
 #include "sensorflow/estimation/model.hpp"
 #include "sensorflow/estimation/output_size.hpp"
+#include "sensorflow/estimation/separate_compilation.hpp"
 
 #include <memory>
 #include <optional>
@@ -70,8 +71,9 @@ public:
 
 namespace detail {
 
-/// N: states (Eigen::Dynamic above max_fixed_states); M: measurements, 1 or Eigen::Dynamic. make_filter() picks
-/// M = 1 for a one-channel model: its update divides by the scalar S instead of factoring it.
+/// N: states (Eigen::Dynamic above max_fixed_states); M: measurements, 1 or Eigen::Dynamic.
+/// make_filter() picks M = 1 for a one-channel model: its update divides by the scalar S instead of
+/// factoring it.
 template <int N, int M = Eigen::Dynamic>
 class KalmanFilterImpl final : public Filter {
     using Core = KalmanCore<N, M>;
@@ -268,12 +270,13 @@ std::unique_ptr<Filter> make_sized_filter(const Model& model, const FilterOption
 } // namespace detail
 
 /// Validates the model at period options.dt (ConfigError naming the offending matrix) and builds
-/// the filter: fixed-size for 1..max_fixed_states states, dynamic above (see fixed_sizes.hpp for
-/// where it is compiled).
-#if defined(SENSORFLOW_ESTIMATION_DECLARE_FILTERS_ONLY)
+/// the filter: fixed-size for 1..max_fixed_states states, dynamic above (fixed_sizes.hpp; where it
+/// is compiled: separate_compilation.hpp).
+#if defined(SENSORFLOW_ESTIMATION_COMPILED_ELSEWHERE) &&                                           \
+    !defined(SENSORFLOW_ESTIMATION_DEFINE_FILTER_FACTORY)
 std::unique_ptr<Filter> make_filter(const Model& model, const FilterOptions& options = {});
 #else
-SENSORFLOW_ESTIMATION_FILTER_FACTORY std::unique_ptr<Filter>
+SENSORFLOW_ESTIMATION_INLINE std::unique_ptr<Filter>
 make_filter(const Model& model, const FilterOptions& options = {}) {
     model.validate(options.dt);
     return detail::make_sized_filter<1>(model, options);

@@ -4,10 +4,10 @@
 #pragma once
 
 #include "sensorflow/errors.hpp"
+#include "sensorflow/estimation/separate_compilation.hpp"
 #include "sensorflow/source_location.hpp"
 
 #include <Eigen/Dense>
-#include <unsupported/Eigen/MatrixFunctions>
 
 #include <cmath>
 #include <complex>
@@ -24,15 +24,54 @@ using MatrixRef = Eigen::Ref<Eigen::MatrixXd>;
 
 /// Tolerance used for "is this symmetric / positive semi-definite": relative to the largest entry,
 /// so that covariances in rad^2/s^2 and in (deg/s)^2 are judged alike.
-inline double psd_tolerance(const Matrix& m) {
+SENSORFLOW_ESTIMATION_INLINE double psd_tolerance(const Matrix& m);
+
+/// Throws ConfigError unless `m` is square, finite, symmetric and positive semi-definite.
+/// `what` names the matrix in the message ("Q of component 'gm'").
+SENSORFLOW_ESTIMATION_INLINE void require_psd(const Matrix& m, const std::string& what,
+                                              const SourceLocation& where = {});
+
+/// Symmetrizes in place; keeps round-off from slowly making P asymmetric over millions of steps.
+template <class Derived>
+void symmetrize(Eigen::MatrixBase<Derived>& m) {
+    m = (0.5 * (m + m.transpose())).eval();
+}
+
+/// Largest modulus of the eigenvalues of a square matrix.
+SENSORFLOW_ESTIMATION_INLINE double spectral_radius(const Matrix& phi);
+
+/// Solves P = Phi P Phi' + Q (the stationary covariance of x_{k+1} = Phi x_k + w_k, cov w = Q).
+/// Uses the Kronecker form (I - Phi (x) Phi) vec(P) = vec(Q): exact, and component blocks are
+/// small. The caller checks stationarity (spectral radius < 1) first.
+SENSORFLOW_ESTIMATION_INLINE Matrix solve_discrete_lyapunov(const Matrix& phi, const Matrix& q);
+
+/// Exact discretization of dx = F x dt + L dbeta, E[dbeta dbeta'] = Qc dt, over a period dt
+/// (C. F. Van Loan, "Computing integrals involving the matrix exponential", 1978).
+struct Discretization {
+    Matrix phi;
+    Matrix q;
+};
+SENSORFLOW_ESTIMATION_INLINE Discretization van_loan(const Matrix& f, const Matrix& l,
+                                                     const Matrix& qc, double dt);
+
+/// A square root G of a PSD matrix (G G' = M) that tolerates singular M (zero-noise states).
+SENSORFLOW_ESTIMATION_INLINE Matrix psd_square_root(const Matrix& m);
+
+} // namespace sensorflow::estimation
+
+#if !defined(SENSORFLOW_ESTIMATION_COMPILED_ELSEWHERE) ||                                          \
+    defined(SENSORFLOW_ESTIMATION_DEFINE_LINALG)
+#include <unsupported/Eigen/MatrixFunctions>
+
+namespace sensorflow::estimation {
+
+SENSORFLOW_ESTIMATION_INLINE double psd_tolerance(const Matrix& m) {
     const double scale = m.size() == 0 ? 0.0 : m.cwiseAbs().maxCoeff();
     return 1e-10 * std::max(scale, 1e-300);
 }
 
-/// Throws ConfigError unless `m` is square, finite, symmetric and positive semi-definite.
-/// `what` names the matrix in the message ("Q of component 'gm'").
-inline void require_psd(const Matrix& m, const std::string& what,
-                        const SourceLocation& where = {}) {
+SENSORFLOW_ESTIMATION_INLINE void require_psd(const Matrix& m, const std::string& what,
+                                              const SourceLocation& where) {
     if (m.rows() != m.cols())
         throw ConfigError(what + " must be square, it is " + std::to_string(m.rows()) + "x" +
                               std::to_string(m.cols()),
@@ -51,23 +90,13 @@ inline void require_psd(const Matrix& m, const std::string& what,
                           where, "variances must be >= 0 and correlations within [-1, 1]");
 }
 
-/// Symmetrizes in place; keeps round-off from slowly making P asymmetric over millions of steps.
-template <class Derived>
-void symmetrize(Eigen::MatrixBase<Derived>& m) {
-    m = (0.5 * (m + m.transpose())).eval();
-}
-
-/// Largest modulus of the eigenvalues of a square matrix.
-inline double spectral_radius(const Matrix& phi) {
+SENSORFLOW_ESTIMATION_INLINE double spectral_radius(const Matrix& phi) {
     if (phi.size() == 0) return 0.0;
     Eigen::EigenSolver<Matrix> eig(phi, false);
     return eig.eigenvalues().cwiseAbs().maxCoeff();
 }
 
-/// Solves P = Phi P Phi' + Q (the stationary covariance of x_{k+1} = Phi x_k + w_k, cov w = Q).
-/// Uses the Kronecker form (I - Phi (x) Phi) vec(P) = vec(Q): exact, and component blocks are
-/// small. The caller checks stationarity (spectral radius < 1) first.
-inline Matrix solve_discrete_lyapunov(const Matrix& phi, const Matrix& q) {
+SENSORFLOW_ESTIMATION_INLINE Matrix solve_discrete_lyapunov(const Matrix& phi, const Matrix& q) {
     const Eigen::Index n = phi.rows();
     Matrix kron(n * n, n * n);
     for (Eigen::Index i = 0; i < n; ++i)
@@ -81,13 +110,8 @@ inline Matrix solve_discrete_lyapunov(const Matrix& phi, const Matrix& q) {
     return p;
 }
 
-/// Exact discretization of dx = F x dt + L dbeta, E[dbeta dbeta'] = Qc dt, over a period dt
-/// (C. F. Van Loan, "Computing integrals involving the matrix exponential", 1978).
-struct Discretization {
-    Matrix phi;
-    Matrix q;
-};
-inline Discretization van_loan(const Matrix& f, const Matrix& l, const Matrix& qc, double dt) {
+SENSORFLOW_ESTIMATION_INLINE Discretization van_loan(const Matrix& f, const Matrix& l,
+                                                     const Matrix& qc, double dt) {
     const Eigen::Index n = f.rows();
     Matrix m = Matrix::Zero(2 * n, 2 * n);
     m.topLeftCorner(n, n) = -f * dt;
@@ -101,8 +125,7 @@ inline Discretization van_loan(const Matrix& f, const Matrix& l, const Matrix& q
     return out;
 }
 
-/// A square root G of a PSD matrix (G G' = M) that tolerates singular M (zero-noise states).
-inline Matrix psd_square_root(const Matrix& m) {
+SENSORFLOW_ESTIMATION_INLINE Matrix psd_square_root(const Matrix& m) {
     if (m.size() == 0) return m;
     Eigen::SelfAdjointEigenSolver<Matrix> eig(0.5 * (m + m.transpose()));
     const Vector root = eig.eigenvalues().cwiseMax(0.0).cwiseSqrt();
@@ -110,3 +133,4 @@ inline Matrix psd_square_root(const Matrix& m) {
 }
 
 } // namespace sensorflow::estimation
+#endif

@@ -46,6 +46,7 @@
 #include "sensorflow/estimation/fixed_sizes.hpp"
 #include "sensorflow/estimation/model.hpp"
 #include "sensorflow/estimation/output_size.hpp"
+#include "sensorflow/estimation/separate_compilation.hpp"
 
 #include <array>
 #include <cmath>
@@ -199,8 +200,10 @@ public:
         , n_(model_.state_size() + 2)
         , r_(r)
         , h_dyn_(1, static_cast<Eigen::Index>(n_ - 2))
+        , known_sensitivity_(options.sensitivity_variance == 0.0 && options.sensitivity_q == 0.0)
         , initial_(n_)
-        , work_(n_) {
+        , work_(n_)
+        , staged_(n_) {
         const std::size_t no = n_ - 2, a = n_ - 1;
         initial_.x[0] = options.sensitivity;
         p(initial_, 0, 0) = options.sensitivity_variance;
@@ -217,9 +220,11 @@ public:
         initial_.x[a] = options.signal_initial;
         p(initial_, a, a) =
             options.signal_initial_variance.value_or(model_.default_initial_variance());
-        load_offset_row(options.t0, initial_);
+        load_offset_row(options.t0);
+        load_transition(options.dt);
+        take_offset_row(initial_);
+        take_transition(initial_);
         initial_.prev_h_o = initial_.h_o;
-        load_transition(options.dt, initial_);
         work_ = initial_;
     }
     PseudoModelImpl(const PseudoModelImpl&) = delete;
@@ -265,18 +270,10 @@ public:
                                           {out.nis, "nis"},
                                           {out.log_likelihood, "log_likelihood"}})
             require_output_size(e.first, count, 1, "pseudo-model", e.second);
-        if constexpr (Work::fixed) {
-            Work w = work_; // see PseudoModelWork
-            try {
-                run_on(w, z, out, timestamps);
-            } catch (...) {
-                work_ = w;
-                throw;
-            }
-            work_ = w;
-        } else {
-            run_on(work_, z, out, timestamps);
-        }
+        if (known_sensitivity_)
+            run_with<true>(z, out, timestamps);
+        else
+            run_with<false>(z, out, timestamps);
     }
 
 private:
@@ -292,9 +289,32 @@ private:
     double sym(const Work& w, std::size_t i, std::size_t j) const {
         return i <= j ? w.p[packed_upper(size(), i, j)] : w.p[packed_upper(size(), j, i)];
     }
-    [[gnu::always_inline]] inline void run_on(Work& w, std::span<const double> z,
-                                              const PseudoModelOutputs& out,
-                                              std::span<const double> timestamps) {
+    template <bool Known>
+    void run_with(std::span<const double> z, const PseudoModelOutputs& out,
+                  std::span<const double> timestamps) {
+        if constexpr (Work::fixed) {
+            Work w = work_; // see PseudoModelWork
+            try {
+                run_on<Known>(w, z, out, timestamps);
+            } catch (...) {
+                work_ = w;
+                throw;
+            }
+            work_ = w;
+        } else {
+            run_on<Known>(work_, z, out, timestamps);
+        }
+    }
+
+    /// Known: the sensitivity is known and constant (no initial variance, no random walk). Its
+    /// row of P is then zero at every step, exactly, and k never changes: the arithmetic skips
+    /// the row, and 1/k is computed once.
+    template <bool Known>
+    [[gnu::always_inline]] void run_on(Work& w, std::span<const double> z,
+                                       const PseudoModelOutputs& out,
+                                       std::span<const double> timestamps) {
+        constexpr std::size_t first = Known ? 1 : 0; // the first state the arithmetic touches
+        const double inv_known_k = 1.0 / w.x[0];
         const bool time_varying = model_.time_varying_output();
         const bool needs_dt =
             model_.depends_on_dt() || options_.signal_q != 0.0 || options_.sensitivity_q != 0.0;
@@ -309,12 +329,15 @@ private:
                 t = timestamps[k];
                 if (!std::isfinite(t) || (have_last_t_ && !(t > last_t_)))
                     fail_timestamp(sample, t);
-                if (have_last_t_ && needs_dt) load_transition(t - last_t_, w);
+                if (have_last_t_ && needs_dt && load_transition(t - last_t_)) take_transition(w);
                 last_t_ = t;
                 have_last_t_ = true;
             }
-            if (time_varying) load_offset_row(t, w);
-            predict(w, sample);
+            if (time_varying) {
+                load_offset_row(t);
+                take_offset_row(w);
+            }
+            predict<Known>(w, sample, inv_known_k);
 
             const double zk = z[k];
             double nis = nan, llf = 0.0, innovation = nan, s = nan;
@@ -323,13 +346,13 @@ private:
                 double b = 0.0;
                 for (std::size_t i = 0; i + 2 < n; ++i) b += w.h_o[i] * w.x[1 + i];
                 innovation = zk - (kk * w.x[a] + b);
-                w.h[0] = w.x[a];
+                if constexpr (!Known) w.h[0] = w.x[a];
                 for (std::size_t i = 0; i + 2 < n; ++i) w.h[1 + i] = w.h_o[i];
                 w.h[a] = kk;
                 s = r_;
-                for (std::size_t i = 0; i < n; ++i) {
+                for (std::size_t i = first; i < n; ++i) {
                     double v = 0.0;
-                    for (std::size_t j = 0; j < n; ++j) v += sym(w, i, j) * w.h[j];
+                    for (std::size_t j = first; j < n; ++j) v += sym(w, i, j) * w.h[j];
                     w.pht[i] = v;
                     s += w.h[i] * v;
                 }
@@ -345,15 +368,15 @@ private:
                     ++w.adaptations;
                 }
                 const double inv_s = 1.0 / s, gain = innovation * inv_s;
-                for (std::size_t i = 0; i < n; ++i) w.x[i] += w.pht[i] * gain;
+                for (std::size_t i = first; i < n; ++i) w.x[i] += w.pht[i] * gain;
                 // The Joseph form for the optimal gain, P - (P H')(P H')' / S, on the triangle.
-                for (std::size_t i = 0; i < n; ++i) {
+                for (std::size_t i = first; i < n; ++i) {
                     const double scaled = w.pht[i] * inv_s;
                     for (std::size_t j = i; j < n; ++j) p(w, i, j) -= scaled * w.pht[j];
                 }
                 nis = innovation * gain;
                 if (want_llf) llf = -0.5 * (std::log(2.0 * std::numbers::pi) + std::log(s) + nis);
-                if (!(std::abs(w.x[0]) > 0.0) || !std::isfinite(w.x[0]))
+                if (!Known && (!(std::abs(w.x[0]) > 0.0) || !std::isfinite(w.x[0])))
                     fail_sensitivity(sample, w.x[0]);
                 w.prev_z = zk;
                 w.have_prev_z = true;
@@ -366,10 +389,14 @@ private:
         }
     }
 
-    /// Loads Phi_o, Q_o and the process noises of k and a for the step dt into w (from the
-    /// cache, when dt differs from the step loaded last).
-    void load_transition(double dt, Work& w) {
-        if (std::abs(dt - loaded_dt_) <= DiscretizationCache::same_period * dt) return;
+    // The loaders write into staged_, never into the run's Work: a call that took the Work's
+    // address would keep it out of registers for the whole run. take_*() copy, inlined.
+
+    /// Stages Phi_o, Q_o and the process noises of k and a for the step dt (from the cache);
+    /// false when dt is the step staged last.
+    bool load_transition(double dt) {
+        if (std::abs(dt - loaded_dt_) <= DiscretizationCache::same_period * dt) return false;
+        Work& w = staged_;
         const std::size_t no = n_ - 2;
         if (no > 0) {
             const DiscretizationCache::Entry& e = cache_.get(dt);
@@ -383,20 +410,33 @@ private:
         w.q_k = options_.sensitivity_q * dt;
         w.q_a = options_.signal_variance_per_step + options_.signal_q * dt;
         loaded_dt_ = dt;
+        return true;
+    }
+    [[gnu::always_inline]] void take_transition(Work& w) const {
+        w.phi = staged_.phi;
+        w.q = staged_.q;
+        w.q_k = staged_.q_k;
+        w.q_a = staged_.q_a;
     }
 
-    void load_offset_row(double t, Work& w) {
+    /// Stages H_o at time t.
+    void load_offset_row(double t) {
         const std::size_t no = n_ - 2;
         if (no == 0) return;
         model_.measurement_matrix(t, h_dyn_);
-        for (std::size_t i = 0; i < no; ++i) w.h_o[i] = h_dyn_(0, static_cast<Eigen::Index>(i));
+        for (std::size_t i = 0; i < no; ++i)
+            staged_.h_o[i] = h_dyn_(0, static_cast<Eigen::Index>(i));
     }
+    [[gnu::always_inline]] void take_offset_row(Work& w) const { w.h_o = staged_.h_o; }
 
     // F = [1 0 0; 0 Phi_o 0; J f_aa]: the [k, o] block is block-diagonal and the signal row is J
     // (with f_aa = 0, except on the random-walk fallback). P^- = F P F' + Q, block by block.
-    void predict(Work& w, std::size_t sample) const {
+    template <bool Known>
+    [[gnu::always_inline]] void predict(Work& w, std::size_t sample, double inv_known_k) const {
+        constexpr std::size_t first = Known ? 1 : 0;
         const std::size_t n = size(), no = n - 2, ns = n - 1, a = n - 1;
-        const double inv_k = 1.0 / w.x[0]; // one division: they dominate a step's cost
+        // One division (they dominate a step's cost), or none.
+        const double inv_k = Known ? inv_known_k : 1.0 / w.x[0];
         double a_next = w.x[a], f_aa = 1.0, q_aa = w.q_a;
         if (w.have_prev_z) {
             double b = 0.0;
@@ -414,19 +454,19 @@ private:
 
         // pj = P_ss J' + f_aa P_sa; P_aa' = J P_ss J' + 2 f_aa J P_sa + f_aa^2 P_aa + q_aa.
         double new_aa = f_aa * f_aa * p(w, a, a) + q_aa;
-        for (std::size_t i = 0; i < ns; ++i) {
+        for (std::size_t i = first; i < ns; ++i) {
             double v = 0.0;
-            for (std::size_t j = 0; j < ns; ++j) v += sym(w, i, j) * w.j[j];
+            for (std::size_t j = first; j < ns; ++j) v += sym(w, i, j) * w.j[j];
             new_aa += w.j[i] * (v + 2.0 * f_aa * p(w, i, a));
             w.pj[i] = v + f_aa * p(w, i, a);
         }
         // P_sa' = F_ss pj; P_ko' = P_ko Phi_o'; P_oo' = Phi_o P_oo Phi_o' + Q_o.
-        p(w, 0, a) = w.pj[0];
+        if constexpr (!Known) p(w, 0, a) = w.pj[0];
         for (std::size_t i = 0; i < no; ++i) {
             double v = 0.0, ko = 0.0;
             for (std::size_t j = 0; j < no; ++j) {
                 v += w.phi[i * no + j] * w.pj[1 + j];
-                ko += p(w, 0, 1 + j) * w.phi[i * no + j];
+                if constexpr (!Known) ko += p(w, 0, 1 + j) * w.phi[i * no + j];
             }
             p(w, 1 + i, a) = v;
             w.ko[i] = ko;
@@ -437,14 +477,14 @@ private:
             }
         }
         for (std::size_t i = 0; i < no; ++i) {
-            p(w, 0, 1 + i) = w.ko[i];
+            if constexpr (!Known) p(w, 0, 1 + i) = w.ko[i];
             for (std::size_t j = i; j < no; ++j) {
                 double v = w.q[packed_upper(no, i, j)];
                 for (std::size_t l = 0; l < no; ++l) v += w.phi_p[i * no + l] * w.phi[j * no + l];
                 p(w, 1 + i, 1 + j) = v;
             }
         }
-        p(w, 0, 0) += w.q_k;
+        if constexpr (!Known) p(w, 0, 0) += w.q_k;
         p(w, a, a) = new_aa;
 
         for (std::size_t i = 0; i < no; ++i) {
@@ -456,8 +496,8 @@ private:
         w.x[a] = a_next;
     }
 
-    void write(const Work& w, const PseudoModelOutputs& out, std::size_t k, double innovation,
-               double s, double nis, double llf) const {
+    [[gnu::always_inline]] void write(const Work& w, const PseudoModelOutputs& out, std::size_t k,
+                                      double innovation, double s, double nis, double llf) const {
         const std::size_t n = size(), no = n - 2, a = n - 1;
         if (!out.state.empty())
             for (std::size_t i = 0; i < n; ++i) out.state[k * n + i] = w.x[i];
@@ -517,7 +557,8 @@ private:
     std::size_t n_;
     double r_;
     Matrix h_dyn_;
-    Work initial_, work_;
+    bool known_sensitivity_;
+    Work initial_, work_, staged_;
     double loaded_dt_ = std::numeric_limits<double>::quiet_NaN();
     double last_t_ = 0.0;
     bool have_last_t_ = false;
@@ -539,12 +580,13 @@ make_sized_pseudo_model(const Model& offset, const PseudoModelOptions& options, 
 
 /// Checks the offset model and the options (ConfigError naming what is wrong, at the model's
 /// location) and builds the filter: fixed-size up to max_fixed_states states in all, dynamic
-/// above (see fixed_sizes.hpp for where it is compiled).
-#if defined(SENSORFLOW_ESTIMATION_DECLARE_FILTERS_ONLY)
+/// above (fixed_sizes.hpp; where it is compiled: separate_compilation.hpp).
+#if defined(SENSORFLOW_ESTIMATION_COMPILED_ELSEWHERE) &&                                           \
+    !defined(SENSORFLOW_ESTIMATION_DEFINE_PSEUDO_MODEL_FACTORY)
 std::unique_ptr<PseudoModelFilter> make_pseudo_model_filter(const Model& offset,
                                                             const PseudoModelOptions& o);
 #else
-SENSORFLOW_ESTIMATION_FILTER_FACTORY std::unique_ptr<PseudoModelFilter>
+SENSORFLOW_ESTIMATION_INLINE std::unique_ptr<PseudoModelFilter>
 make_pseudo_model_filter(const Model& offset, const PseudoModelOptions& o) {
     const SourceLocation& where = offset.where();
     for (std::size_t i = 0; i < offset.component_count(); ++i)
