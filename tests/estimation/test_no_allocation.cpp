@@ -126,8 +126,8 @@ TEST_CASE("a dynamic-size filter step does not allocate") {
 }
 
 TEST_CASE("a fixed-size pseudo-model step does not allocate (time-varying H_o, gaps, adaptation)") {
-    run_pseudo_model_without_allocation<4>(offset_model(false, false));
-    run_pseudo_model_without_allocation<6>(offset_model(true, false));
+    run_pseudo_model_without_allocation<5>(offset_model(false, false)); // ARMA(2), GM
+    run_pseudo_model_without_allocation<7>(offset_model(true, false));  // and a sinusoid
 }
 
 TEST_CASE("a dynamic-size pseudo-model step does not allocate") {

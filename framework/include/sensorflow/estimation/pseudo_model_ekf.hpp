@@ -204,6 +204,10 @@ public:
         , initial_(n_)
         , work_(n_)
         , staged_(n_) {
+        if (Work::fixed && n_ != static_cast<std::size_t>(N))
+            throw std::invalid_argument("a " + std::to_string(N) +
+                                        "-state pseudo-model filter got an offset model of " +
+                                        std::to_string(n_ - 2) + " states");
         const std::size_t no = n_ - 2, a = n_ - 1;
         initial_.x[0] = options.sensitivity;
         p(initial_, 0, 0) = options.sensitivity_variance;
