@@ -20,3 +20,5 @@ sensorflow_add_test(estimation_no_allocation_tests
   LIBRARIES sensorflow::sdk)
 target_compile_definitions(estimation_no_allocation_tests PRIVATE
   SENSORFLOW_ESTIMATION_COMPILED_ELSEWHERE SENSORFLOW_ESTIMATION_DEFINE_LINALG)
+# The replaced operator new must stay in a file of its own (see allocation_counter.cpp).
+set_source_files_properties(allocation_counter.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
