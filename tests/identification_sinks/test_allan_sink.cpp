@@ -3,6 +3,7 @@
 // gyro within 10%, the model file read back (toml++ and the estimation parser through
 // model_source), and bad input.
 #include "../runtime/graph_test_support.hpp"
+#include "linear_trend.hpp"
 #include "streaming_allan.hpp"
 
 #include <sensorflow/identification/allan_deviation.hpp>
@@ -146,6 +147,66 @@ TEST_CASE("allan: noise terms of a simulated 24 h static gyro within 10%, model 
         REQUIRE_MESSAGE((o2.valid && o2.error.empty()), (o2.error + o2.diagnostics.format()));
         // Variance of 1000 samples: white 1e-3 dominates (the included model replaced variance 1).
         CHECK(figure(o2.result, "st", "std") < 0.2);
+    }
+}
+
+TEST_CASE("LinearTrend: the least-squares slope over chunks of any size") {
+    // x = 3 + 0.25 k + a zero-sum wiggle, in uneven chunks, with a large mean: exactly 0.25.
+    std::vector<double> x(10007);
+    for (std::size_t k = 0; k < x.size(); ++k)
+        x[k] = 1e6 + 0.25 * static_cast<double>(k) + (k % 2 == 0 ? 0.5 : -0.5);
+    // The alternating wiggle's own slope over an odd count: computed directly.
+    double mk = 0, mx = 0;
+    for (std::size_t k = 0; k < x.size(); ++k) {
+        mk += static_cast<double>(k);
+        mx += x[k];
+    }
+    mk /= static_cast<double>(x.size());
+    mx /= static_cast<double>(x.size());
+    double c = 0, m2 = 0;
+    for (std::size_t k = 0; k < x.size(); ++k) {
+        c += (static_cast<double>(k) - mk) * (x[k] - mx);
+        m2 += (static_cast<double>(k) - mk) * (static_cast<double>(k) - mk);
+    }
+    for (std::size_t chunk : {std::size_t{1}, std::size_t{7}, std::size_t{4096}, x.size()}) {
+        CAPTURE(chunk);
+        id::LinearTrend trend;
+        for (std::size_t i = 0; i < x.size(); i += chunk)
+            trend.push(std::span(x).subspan(i, std::min(chunk, x.size() - i)));
+        CHECK(trend.samples() == x.size());
+        CHECK(trend.slope_per_sample() == doctest::Approx(c / m2).epsilon(1e-9));
+    }
+    CHECK(id::LinearTrend().slope_per_sample() == 0.0);
+}
+
+TEST_CASE("allan: the rate ramp's model has the recording's sign") {
+    for (const double slope : {2e-4, -2e-4}) {
+        CAPTURE(slope);
+        const auto dir = temp_folder();
+        const std::string src =
+            "type = \"model_source\"\nsample_rate_hz = 10.0\nduration_s = 7200.0\nseed = 3\n"
+            "model = { noise = [ { type = \"white\", variance = 1e-3 }, { type = \"ramp\", "
+            "initial = [0.0, " +
+            std::to_string(slope) + "] } ] }";
+        const auto o = run_graph(allan_graph(src, "terms = [\"angle_random_walk\", \"rate_ramp\"]\n"
+                                                  "model_path = \"model.toml\"\n"
+                                                  "target_block = \"gyro\""),
+                                 {}, 0, false, dir);
+        REQUIRE_MESSAGE((o.valid && o.error.empty()), (o.error + o.diagnostics.format()));
+        const double r = figure(o.result, "allan", "rate_ramp");
+        CHECK(std::abs(r / std::abs(slope) - 1) < 0.2);
+        const toml::table doc = toml::parse_file((dir / "model.toml").string());
+        const toml::array* noise = doc["blocks"]["gyro"]["model"]["noise"].as_array();
+        REQUIRE(noise);
+        const toml::table* ramp = nullptr;
+        for (const auto& c : *noise)
+            if (c.as_table() && (*c.as_table())["type"].value_or(std::string()) == "ramp")
+                ramp = c.as_table();
+        REQUIRE(ramp);
+        const toml::array* initial = (*ramp)["initial"].as_array();
+        REQUIRE(initial);
+        REQUIRE(initial->size() == 2);
+        CHECK(initial->get(1)->value_or(0.0) == doctest::Approx(std::copysign(r, slope)));
     }
 }
 

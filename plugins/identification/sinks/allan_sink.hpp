@@ -14,6 +14,7 @@
 // allan_deviation() applies them.
 #pragma once
 
+#include "linear_trend.hpp"
 #include "model_fragment.hpp"
 #include "streaming_allan.hpp"
 
@@ -53,7 +54,8 @@ public:
                    "hump (sigma [u], tau [s]), u the input's unit; printed also per hour "
                    "(deg/sqrt(h), deg/h). Model file `[blocks.<target_block>.<target_param>]` "
                    "noise = white (N^2 fs), random_walk (q = K^2), gauss_markov (tau_s, sigma), "
-                   "quantization as arma ma = [-1] (Q^2 fs^2), rate ramp as a ramp; bias "
+                   "quantization as arma ma = [-1] (Q^2 fs^2), rate ramp as a ramp of slope R "
+                   "with the sign of the recording's least-squares trend; bias "
                    "instability (flicker) has no finite state model and is left out (fit a "
                    "Gauss-Markov hump instead). NaN samples, constant or too-short records and "
                    "non-finite fits are errors; then no file is written.")
@@ -218,6 +220,7 @@ public:
             max_ = std::max(max_, in[i]);
         }
         allan_->push(in);
+        trend_.push(in);
     }
 
     void finish(FinishContext& ctx) override;
@@ -238,6 +241,7 @@ private:
     std::string unit_, stream_, name_, provenance_, target_block_, target_param_;
     NoiseFitOptions fit_options_;
     std::optional<StreamingAllan> allan_;
+    LinearTrend trend_; // the rate ramp's sign
     double min_ = std::numeric_limits<double>::infinity(),
            max_ = -std::numeric_limits<double>::infinity();
     OutputFile curve_file_;
@@ -452,8 +456,15 @@ inline void AllanSink::finish(FinishContext& ctx) {
         noise.push_back(ComponentText("gauss_markov", "bias_gauss_markov")
                             .real("tau_s", v.gauss_markov_correlation_s)
                             .real("sigma", v.gauss_markov_sigma));
-    if (v.rate_ramp > 0.0)
-        noise.push_back(ComponentText("ramp", "rate_ramp").reals("initial", {0.0, v.rate_ramp}));
+    if (v.rate_ramp > 0.0) {
+        // The Allan variance gives R's size only; its sign is the recording's trend's.
+        const double trend = trend_.slope_per_sample() * rate_;
+        const double slope = trend < 0.0 ? -v.rate_ramp : v.rate_ramp;
+        noise.push_back(ComponentText("ramp", "rate_ramp").reals("initial", {0.0, slope}));
+        comments.push_back("rate ramp slope " + real_text(slope) + " " + u +
+                           "/s: R with the sign of the recording's least-squares trend (" +
+                           real_text(trend) + " " + u + "/s)");
+    }
     const Value model = checked_model(noise, dt, who);
     const std::string u2 = "(" + u + ")^2";
     comments.push_back("discrete model for dt = " + real_text(dt) + " s: white variance " +
