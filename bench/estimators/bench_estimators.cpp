@@ -8,6 +8,7 @@
 // text written to a temporary file, prepare_graph() plans it (untimed) and execute() runs it
 // (timed, its buffer set-up included). Before timing, each graph runs once into a `stats` sink
 // whose count, mean, min and max are compared with the hand-written filter's.
+#include "common/bench_harness.hpp"
 #include "runtime/executor.hpp"
 #include "runtime/session.hpp"
 #include "runtime/toml_value.hpp"
@@ -48,60 +49,10 @@ namespace est = sensorflow::estimation;
 
 namespace {
 
+using namespace sensorflow::bench;
+
 // ---------------------------------------------------------------------------------------------
-// Harness (as bench/runtime: thread CPU time, compiler barriers, chunk-sized output buffers)
-
-inline void escape(const void* p) {
-    asm volatile("" : : "g"(p) : "memory");
-}
-
-using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point t0) {
-    return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-
-/// The executor runs a graph on the calling thread, so its CPU time is the graph's cost; unlike
-/// wall time it leaves out the time other processes hold the CPU on this shared machine.
-double thread_cpu_seconds() {
-    timespec t{};
-    ::clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-    return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
-
-volatile double g_consumed = 0.0;
-
-struct Discard {
-    double last = 0.0;
-    void operator()(std::span<const double> chunk) {
-        escape(chunk.data());
-        last = chunk.back();
-    }
-    ~Discard() { g_consumed = g_consumed + last; }
-};
-
-struct Stats {
-    std::uint64_t count = 0;
-    double sum = 0.0, last = 0.0;
-    double min = std::numeric_limits<double>::infinity();
-    double max = -std::numeric_limits<double>::infinity();
-    void operator()(std::span<const double> chunk) {
-        for (double v : chunk) {
-            ++count;
-            sum += v;
-            min = std::min(min, v);
-            max = std::max(max, v);
-        }
-        if (!chunk.empty()) last = chunk.back();
-    }
-    double mean() const { return count ? sum / static_cast<double>(count) : 0.0; }
-};
-
-template <class T>
-T opaque(T value) {
-    escape(&value);
-    return value;
-}
+// Harness (bench/common/bench_harness.hpp, and chunk-sized output buffers)
 
 std::vector<double>& scratch(std::size_t size) {
     static std::vector<double> buffer;

@@ -9,6 +9,7 @@
 // Times are thread CPU seconds, best of N, the two sides interleaved.
 //
 //   sensorflow_bench_prefilters [--samples N] [--repeat R] [--chunk C] [--no-python]
+#include "common/bench_harness.hpp"
 #include "runtime/executor.hpp"
 #include "runtime/session.hpp"
 
@@ -32,15 +33,7 @@ namespace rt = sensorflow::runtime;
 
 namespace {
 
-inline void escape(const void* p) {
-    asm volatile("" : : "g"(p) : "memory");
-}
-
-double thread_cpu_seconds() {
-    timespec t{};
-    ::clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-    return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
+using namespace sensorflow::bench;
 
 // scipy.signal.butter(4, 5.0, fs=100.0, output='sos') as designed by the block (checked below
 // against the block's own summary, so the hand loop runs the very same coefficients).

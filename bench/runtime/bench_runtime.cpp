@@ -7,6 +7,7 @@
 // text written to a temporary file, prepare_graph() plans it (untimed) and execute() runs it
 // (timed, including the executor's buffer set-up). Before timing, every graph is run once with
 // `stats` sinks and its count, mean, min and max are checked against the reference loop's.
+#include "common/bench_harness.hpp"
 #include "runtime/executor.hpp"
 #include "runtime/session.hpp"
 
@@ -37,64 +38,10 @@ namespace rt = sensorflow::runtime;
 
 namespace {
 
+using namespace sensorflow::bench;
+
 // ---------------------------------------------------------------------------------------------
 // Harness
-
-/// Compiler barrier: the optimizer must assume the memory at `p` is read and written here, so
-/// stores before it happen and loads after it are not folded away.
-inline void escape(const void* p) {
-    asm volatile("" : : "g"(p) : "memory");
-}
-
-using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point t0) {
-    return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-
-/// CPU time of the calling thread (user + system, page faults and file reads included). The
-/// runtime runs a graph on the calling thread, so this is its cost; unlike wall time it leaves
-/// out the time other processes hold the CPU, which keeps ratios stable on a busy machine.
-double thread_cpu_seconds() {
-    timespec t{};
-    ::clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-    return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
-
-volatile double g_consumed = 0.0; // the reference loops' results end here
-
-/// Timed consumer of a reference loop's output: keeps the chunk alive, reads one sample.
-struct Discard {
-    double last = 0.0;
-    void operator()(std::span<const double> chunk) {
-        escape(chunk.data());
-        last = chunk.back();
-    }
-    ~Discard() { g_consumed = g_consumed + last; }
-};
-
-/// Verification consumer: the figures a `stats` sink reports.
-struct Stats {
-    std::uint64_t count = 0;
-    double sum = 0.0;
-    double min = std::numeric_limits<double>::infinity();
-    double max = -std::numeric_limits<double>::infinity();
-    void operator()(std::span<const double> chunk) {
-        for (double v : chunk) {
-            ++count;
-            sum += v;
-            min = std::min(min, v);
-            max = std::max(max, v);
-        }
-    }
-    double mean() const { return count ? sum / static_cast<double>(count) : 0.0; }
-};
-
-template <class T>
-T opaque(T value) { // hides a value from constant propagation
-    escape(&value);
-    return value;
-}
 
 template <class F>
 double time_once(F&& f) {
