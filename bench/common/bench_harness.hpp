@@ -6,8 +6,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
+#include <fstream>
 #include <limits>
 #include <span>
+#include <string>
 
 #include <time.h>
 
@@ -39,6 +41,15 @@ inline double thread_cpu_seconds() {
     timespec t{};
     ::clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
     return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+/// The 1, 5 and 15 minute load averages, printed beside the figures: a busy machine explains
+/// a ratio that moved.
+inline std::string load_average() {
+    std::ifstream in("/proc/loadavg");
+    std::string a, b, c;
+    in >> a >> b >> c;
+    return a.empty() ? "unknown" : a + " " + b + " " + c;
 }
 
 inline volatile double consumed = 0.0; // the reference loops' results end here

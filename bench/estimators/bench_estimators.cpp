@@ -64,13 +64,6 @@ double relative_difference(double a, double b) {
     return std::abs(a - b) / std::max(1.0, std::abs(b));
 }
 
-std::string load_average() {
-    std::ifstream in("/proc/loadavg");
-    std::string a, b, c;
-    in >> a >> b >> c;
-    return a.empty() ? "unknown" : a + " " + b + " " + c;
-}
-
 // ---------------------------------------------------------------------------------------------
 // Models: one TOML text per model, read both by the blocks and (for the hand-written filters'
 // matrices) by the estimation library here, so both sides filter with the same Phi, Q, H, R.

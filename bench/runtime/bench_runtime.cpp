@@ -463,13 +463,6 @@ void print_row(const char* name, std::size_t chunk, std::uint64_t items, const M
                 text[0], text[1]);
 }
 
-std::string load_average() {
-    std::ifstream in("/proc/loadavg");
-    std::string a, b, c;
-    in >> a >> b >> c;
-    return a.empty() ? "unknown" : a + " " + b + " " + c;
-}
-
 fs::path default_plugin_folder() {
     std::error_code ec;
     const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
