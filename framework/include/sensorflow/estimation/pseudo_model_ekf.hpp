@@ -144,7 +144,7 @@ constexpr int size_if_fixed(int n, int k) {
 /// compiler then keeps them in registers across samples. On the filter's members it could not,
 /// since an output span might alias them; and Eigen's fixed-size version of this filter stored
 /// entries one by one and reloaded them as packed vectors, stalling on store forwarding (it ran
-/// at about 0.7 of this one's speed). Dynamic sizes use vectors, sized once.
+/// at about 0.8 of this layout's speed). Dynamic sizes use vectors, sized once.
 template <int N>
 struct PseudoModelWork {
     static constexpr bool fixed = N != Eigen::Dynamic;
@@ -152,28 +152,19 @@ struct PseudoModelWork {
     using Array = std::conditional_t<K == Eigen::Dynamic, std::vector<double>,
                                      std::array<double, static_cast<std::size_t>(K < 0 ? 0 : K)>>;
 
-    Array<N> x, h, pht;
-    Array<size_if_fixed(N, N*(N + 1) / 2)> p;
-    Array<size_if_fixed(N, N - 1)> j, pj; // over [k, o]
-    Array<size_if_fixed(N, (N - 2) * (N - 2))> phi, phi_p;
-    Array<size_if_fixed(N, (N - 1) * (N - 2) / 2)> q; // Q_o, packed
-    Array<size_if_fixed(N, N - 2)> h_o, prev_h_o, ko, xo;
+    // Zero for fixed sizes; the constructor sizes the dynamic ones.
+    Array<N> x{}, h{}, pht{};
+    Array<size_if_fixed(N, N*(N + 1) / 2)> p{};
+    Array<size_if_fixed(N, N - 1)> j{}, pj{}; // over [k, o]
+    Array<size_if_fixed(N, (N - 2) * (N - 2))> phi{}, phi_p{};
+    Array<size_if_fixed(N, (N - 1) * (N - 2) / 2)> q{}; // Q_o, packed
+    Array<size_if_fixed(N, N - 2)> h_o{}, prev_h_o{}, ko{}, xo{};
     double q_a = 0.0, q_k = 0.0, prev_z = 0.0;
     bool have_prev_z = false;
     std::size_t samples = 0, adaptations = 0;
 
     explicit PseudoModelWork(std::size_t n) {
-        if constexpr (fixed) {
-            (void)n;
-            for (auto* a : {&x, &h, &pht}) a->fill(0.0);
-            p.fill(0.0);
-            j.fill(0.0);
-            pj.fill(0.0);
-            phi.fill(0.0);
-            phi_p.fill(0.0);
-            q.fill(0.0);
-            for (auto* a : {&h_o, &prev_h_o, &ko, &xo}) a->fill(0.0);
-        } else {
+        if constexpr (!fixed) {
             const std::size_t o = n - 2;
             for (auto* a : {&x, &h, &pht}) a->assign(n, 0.0);
             p.assign(n * (n + 1) / 2, 0.0);
@@ -183,6 +174,8 @@ struct PseudoModelWork {
             phi_p.assign(o * o, 0.0);
             q.assign(o * (o + 1) / 2, 0.0);
             for (auto* a : {&h_o, &prev_h_o, &ko, &xo}) a->assign(o, 0.0);
+        } else {
+            (void)n;
         }
     }
 };
