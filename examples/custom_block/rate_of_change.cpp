@@ -25,6 +25,11 @@ public:
                          "smooths and delays the rate by lag_s / 2.")
             .input("in", "the signal")
             .output("out", "its rate of change, in the signal's unit per second")
+            // What the block does with missing (NaN) samples: shown by `describe`, reported by
+            // every run that meets one. The difference is missing while either sample is.
+            .on_missing(MissingPolicy::propagate,
+                        "an output is missing when either sample it differences is, so for "
+                        "lag_s after each missing sample")
             .param(ParamSpec::real("lag_s", "time between the two samples differenced (default: "
                                             "one sample period, the first difference)")
                        .in_unit("s")

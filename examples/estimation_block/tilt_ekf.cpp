@@ -45,6 +45,10 @@ public:
             .output("angle_std", "its standard deviation, deg")
             .output("gyro_bias", "estimated gyro offset, deg/s")
             .output("accel_bias", "estimated accelerometer offset, m/s^2")
+            .on_missing(MissingPolicy::skip,
+                        "a missing accelerometer sample skips the update (the gyro carries the "
+                        "angle alone); a missing gyro rate stops the run with its place (the "
+                        "angle cannot be propagated through it)")
             .param(ParamSpec::real("gravity", "local gravity (9.780 at the equator, 9.832 at "
                                               "the poles)")
                        .in_unit("m/s^2")

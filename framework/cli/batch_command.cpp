@@ -165,6 +165,8 @@ CLI::App* add_batch_command(CLI::App& app, BatchOptions& o) {
     cmd->add_flag("--resume", o.resume,
                   "Skip runs whose outputs are complete and whose provenance matches");
     cmd->add_flag("--quiet,-q", o.quiet, "No progress and no table");
+    cmd->add_flag("--strict", o.strict,
+                  "Make any missing (NaN) sample an error in every run (as graph.strict_missing)");
     return cmd;
 }
 
@@ -183,6 +185,7 @@ int run_batch_command(const BatchOptions& o, runtime::PluginRegistry& registry,
     request.chunk_size = o.chunk_size;
     request.threads = o.threads ? o.threads : std::max(1u, std::thread::hardware_concurrency());
     request.resume = o.resume;
+    request.strict_missing = o.strict;
 
     const auto items = runtime::plan_batch(request); // the same on every rank
     fs::create_directories(request.output_dir);

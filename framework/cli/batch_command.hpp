@@ -25,6 +25,7 @@ struct BatchOptions {
     unsigned threads = 0;
     bool resume = false;
     bool quiet = false;
+    bool strict = false;
 };
 
 CLI::App* add_batch_command(CLI::App& app, BatchOptions& options);

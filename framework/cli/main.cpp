@@ -38,6 +38,7 @@ struct CommonOptions {
     std::optional<std::size_t> chunk_size;
     std::string output_dir = ".";
     std::string graph;
+    bool strict = false;
 };
 
 void add_graph_options(CLI::App& cmd, CommonOptions& o) {
@@ -48,6 +49,8 @@ void add_graph_options(CLI::App& cmd, CommonOptions& o) {
         "Merge a parameter file of [blocks.NAME] tables, e.g. a calibration (repeatable)");
     cmd.add_option("--chunk-size", o.chunk_size, "Samples per processing chunk (default 4096)");
     cmd.add_option("--out,-o", o.output_dir, "Folder that relative output paths are written to");
+    cmd.add_flag("--strict", o.strict,
+                 "Make any missing (NaN) sample in any stream an error (as graph.strict_missing)");
 }
 
 std::vector<fs::path> to_paths(const std::vector<std::string>& v) {
@@ -62,7 +65,16 @@ rt::GraphRequest request_from(const CommonOptions& o, bool dry_run) {
     r.options.chunk_size = o.chunk_size;
     r.options.output_dir = o.output_dir;
     r.options.dry_run = dry_run;
+    r.options.strict_missing = o.strict;
     return r;
+}
+
+// Missing data goes to stderr with the other diagnostics, even with --quiet: it is never silent.
+void print_missing_data(const rt::RunResult& result) {
+    if (result.missing.empty()) return;
+    std::cerr << "missing data met by " << result.missing.size() << " block input(s):\n";
+    for (const rt::MissingDataReport& r : result.missing)
+        for (const std::string& line : r.lines()) std::cerr << "  " << line << "\n";
 }
 
 void print_reports(const rt::RunResult& result) {
@@ -206,6 +218,7 @@ int run_command(int argc, char** argv) {
             hooks.stop = &stop_requested;
             const rt::RunResult result = rt::execute(plan, hooks);
             if (!quiet) print_reports(result);
+            print_missing_data(result);
             return ok;
         }
     } catch (const rt::GraphError& e) {

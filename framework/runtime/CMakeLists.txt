@@ -3,6 +3,7 @@
 add_library(sensorflow_runtime STATIC
   diagnostics.cpp
   executor.cpp
+  missing_data.cpp
   graph_document.cpp
   nearest_name.cpp
   parameter_check.cpp

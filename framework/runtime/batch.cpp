@@ -188,6 +188,7 @@ std::string provenance_key(const BatchRequest& request, const WorkItem& item) {
     for (const auto& o : request.overrides) text += "\nset " + o;
     for (const auto& [p, v] : item.sweep_values) text += "\nsweep " + p + "=" + v;
     if (request.chunk_size) text += "\nchunk " + std::to_string(*request.chunk_size);
+    if (request.strict_missing) text += "\nstrict";
     if (!item.input.empty()) {
         std::error_code ec;
         const auto size = fs::file_size(item.input, ec);
@@ -220,6 +221,7 @@ ItemResult run_item(const BatchRequest& request, const WorkItem& item,
         graph.options.overrides.push_back(request.bind + "=" + fs::absolute(item.input).string());
     for (const auto& [p, v] : item.sweep_values) graph.options.overrides.push_back(p + "=" + v);
     graph.options.chunk_size = request.chunk_size;
+    graph.options.strict_missing = request.strict_missing;
     graph.options.output_dir = item.output_dir;
 
     const auto start = std::chrono::steady_clock::now();

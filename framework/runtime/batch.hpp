@@ -34,6 +34,7 @@ struct BatchRequest {
     std::optional<std::size_t> chunk_size;
     unsigned threads = 1;
     bool resume = false;
+    bool strict_missing = false; ///< --strict: any missing sample fails a run
 };
 
 /// One run: an input crossed with a grid point.

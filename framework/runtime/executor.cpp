@@ -1,6 +1,7 @@
 #include "runtime/executor.hpp"
 
 #include "runtime/context_access.hpp"
+#include "runtime/missing_data.hpp"
 
 #include <algorithm>
 #include <cstring>
@@ -44,6 +45,9 @@ struct PortBuffer {
     std::size_t size = 0;
     bool ended = false;
     std::vector<std::size_t> readers; // edge indices
+    std::size_t block = 0, port = 0;  // who writes it
+    const StreamInfo* info = nullptr;
+    GapTracker gaps{StreamInfo{}};
 
     std::uint64_t end_position() const { return base + size; }
 };
@@ -55,6 +59,8 @@ struct Node {
     std::vector<std::size_t> input_edges;      // edge index per input port, or none
     std::vector<std::uint64_t> produced_total; // per output port
     std::uint64_t consumed_total = 0;          // aligned inputs: per input, all equal
+    std::vector<double> held;                  // on_missing = "hold": last valid input, per port
+    std::vector<SampleVector> held_scratch;    // the input with its gaps filled, per port
     bool end_delivered = false;
     bool done = false;
 };
@@ -81,10 +87,18 @@ public:
                 buf.timed = !pb.outputs[p].is_uniform();
                 if (buf.timed) buf.time.resize(capacity);
                 buf.readers = pb.output_edges[p];
+                buf.block = b;
+                buf.port = p;
+                buf.info = &pb.outputs[p];
+                buf.gaps = GapTracker(pb.outputs[p]);
                 n.outputs.push_back(buffers_.size());
                 buffers_.push_back(std::move(buf));
             }
             for (const auto& e : pb.input_edges) n.input_edges.push_back(e ? *e : none);
+            if (pb.missing_policy == MissingPolicy::hold) {
+                n.held.assign(pb.input_ports.size(), missing_sample);
+                n.held_scratch.resize(pb.input_ports.size());
+            }
             if (pb.input_ports.empty()) {
                 sources_.push_back(b);
                 const auto& len = pb.outputs.empty() ? std::nullopt : pb.outputs.front().length;
@@ -115,6 +129,7 @@ public:
                 hooks_.progress(result_.source_samples,
                                 total_known_ ? std::optional(total_) : std::nullopt);
         }
+        report_missing_data();
         // Every block finished: only now do outputs appear under their names.
         for (OutputFile* file : published_) file->commit();
         return std::move(result_);
@@ -206,7 +221,9 @@ private:
             if (count > capacity)
                 throw Error("produced " + std::to_string(count) + " samples into room for " +
                             std::to_string(capacity) + " (plugin error)");
-            buffers_[n.outputs[p]].size += count;
+            PortBuffer& buf = buffers_[n.outputs[p]];
+            track_missing(buf, count);
+            buf.size += count;
             n.produced_total[p] += count;
         }
     }
@@ -275,12 +292,14 @@ private:
             std::span<const double> time =
                 in.timed ? std::span<const double>(in.time.data() + offset, count)
                          : std::span<const double>();
+            data = apply_input_policy(n, p, data, time, read_pos_[edge]);
             ContextAccess::set_input(n.ctx, p, data, time, read_pos_[edge], end);
         }
         bind_outputs(n, out_count, variable);
         ContextAccess::set_end_of_input(n.ctx, end);
         ContextAccess::clear_finished(n.ctx);
         n.planned->block->process(n.ctx);
+        remember_held(n);
         if (!variable) carry_timestamps(n, count, out_count);
         commit_outputs(n, out_count);
         for (std::size_t edge : n.input_edges)
@@ -325,6 +344,7 @@ private:
             std::span<const double> time =
                 in.timed ? std::span<const double>(in.time.data() + offset, count)
                          : std::span<const double>();
+            data = apply_input_policy(n, p, data, time, read_pos_[edge]);
             ContextAccess::set_input(n.ctx, p, data, time, read_pos_[edge], ended);
         }
         if (!any_data && !all_ended) return false;
@@ -332,6 +352,7 @@ private:
         ContextAccess::set_end_of_input(n.ctx, all_ended);
         ContextAccess::clear_finished(n.ctx);
         n.planned->block->process(n.ctx);
+        remember_held(n);
         commit_outputs(n, out_count);
         std::size_t consumed = 0, produced = 0;
         for (std::size_t p = 0; p < n.input_edges.size(); ++p) {
@@ -401,6 +422,110 @@ private:
         if (!figures.empty() || !lines.empty())
             result_.reports.push_back(
                 {n.planned->name, n.planned->spec().type, std::move(figures), std::move(lines)});
+    }
+
+    std::string stream_name(const PortBuffer& buf) const {
+        const PlannedBlock& from = plan_.blocks[buf.block];
+        return from.name + "." + from.output_ports[buf.port].name;
+    }
+
+    // Counts the `count` samples a block just wrote after buf's end; strict runs stop at the
+    // first missing one.
+    void track_missing(PortBuffer& buf, std::size_t count) {
+        const std::uint64_t before = buf.gaps.missing();
+        buf.gaps.scan(std::span<const double>(buf.data.data() + buf.size, count),
+                      buf.timed ? std::span<const double>(buf.time.data() + buf.size, count)
+                                : std::span<const double>(),
+                      buf.end_position());
+        if (plan_.strict_missing && buf.gaps.missing() > before) {
+            const StreamPoint at = buf.gaps.first_at();
+            throw RunError("'" + stream_name(buf) + "' has a missing (NaN) sample at sample " +
+                           std::to_string(at.index) + " (t = " + detail::format_real(at.time_s) +
+                           " s), and this run is strict about missing data (--strict or "
+                           "graph.strict_missing)");
+        }
+    }
+
+    // on_missing = "hold" and "fail", which the runtime applies to any block's inputs.
+    std::span<const double> apply_input_policy(Node& n, std::size_t port,
+                                               std::span<const double> data,
+                                               std::span<const double> time, std::uint64_t first) {
+        const MissingPolicy policy = n.planned->missing_policy;
+        if (policy != MissingPolicy::hold && policy != MissingPolicy::fail) return data;
+        std::size_t first_missing = data.size();
+        for (std::size_t i = 0; i < data.size(); ++i)
+            if (is_missing(data[i])) {
+                first_missing = i;
+                break;
+            }
+        if (first_missing == data.size()) return data;
+        if (policy == MissingPolicy::fail) {
+            const PlannedBlock& b = *n.planned;
+            const PortBuffer& buf = input_buffer(n.input_edges[port]);
+            const double t =
+                time.empty() ? buf.info->start_time_s + static_cast<double>(first + first_missing) /
+                                                            buf.info->sample_rate_hz
+                             : time[first_missing];
+            throw DataError("input '" + b.input_ports[port].name + "' (from '" + stream_name(buf) +
+                            "'): sample " + std::to_string(first + first_missing) + " (t = " +
+                            detail::format_real(t) + " s) is missing, and on_missing = \"fail\"");
+        }
+        SampleVector& filled = n.held_scratch[port];
+        if (filled.size() < data.size()) filled.resize(std::max(data.size(), 2 * chunk_));
+        double last = n.held[port];
+        for (std::size_t i = 0; i < data.size(); ++i) {
+            if (!is_missing(data[i])) last = data[i];
+            filled[i] = is_missing(data[i]) ? last : data[i];
+        }
+        return std::span<const double>(filled.data(), data.size());
+    }
+
+    // After a call: the last valid sample each held input consumed.
+    void remember_held(Node& n) {
+        for (std::size_t p = 0; p < n.held.size(); ++p) {
+            if (n.input_edges[p] == none) continue;
+            const std::size_t used = ContextAccess::consumed(n.ctx, p);
+            if (used > 0 && !is_missing(n.ctx.in(p)[used - 1])) n.held[p] = n.ctx.in(p)[used - 1];
+        }
+    }
+
+    // Every block input that met missing samples or time gaps: a line for the user and figures
+    // for summaries, on the block's own report.
+    void report_missing_data() {
+        for (PortBuffer& buf : buffers_) buf.gaps.finish();
+        for (const Node& n : nodes_) {
+            const PlannedBlock& b = *n.planned;
+            for (std::size_t p = 0; p < n.input_edges.size(); ++p) {
+                if (n.input_edges[p] == none) continue;
+                const PortBuffer& buf = buffers_[edge_buffer_[n.input_edges[p]]];
+                const GapTracker& g = buf.gaps;
+                if (g.missing() == 0 && g.time_gaps() == 0) continue;
+                MissingDataReport r{b.name,
+                                    b.spec().type,
+                                    b.input_ports[p].name,
+                                    stream_name(buf),
+                                    missing_policy_name(b.missing_policy),
+                                    missing_policy_text(b.spec(), b.missing_policy),
+                                    g.missing(),
+                                    g.gaps(),
+                                    g.longest(),
+                                    g.first_at(),
+                                    g.longest_at(),
+                                    g.time_gaps(),
+                                    g.longest_time_gap_s(),
+                                    g.longest_time_gap_at()};
+                BlockReport& report = report_of(b);
+                for (Figure& f : r.figures()) report.figures.push_back(std::move(f));
+                result_.missing.push_back(std::move(r));
+            }
+        }
+    }
+
+    BlockReport& report_of(const PlannedBlock& b) {
+        for (BlockReport& r : result_.reports)
+            if (r.block == b.name) return r;
+        result_.reports.push_back({b.name, b.spec().type, {}, {}});
+        return result_.reports.back();
     }
 
     [[noreturn]] void stalled() {

@@ -5,6 +5,7 @@
 // computes, so results are bit-identical for any chunk size.
 #pragma once
 
+#include "runtime/missing_data.hpp"
 #include "runtime/plan.hpp"
 
 #include <atomic>
@@ -23,6 +24,9 @@ struct BlockReport {
 struct RunResult {
     std::vector<BlockReport> reports; ///< in execution order, blocks that reported anything
     std::uint64_t source_samples = 0; ///< samples produced by all sources together
+    /// Every block input that met missing samples, in execution order (also as figures
+    /// "port.missing_samples" etc. in the block's report).
+    std::vector<MissingDataReport> missing;
 };
 
 struct ExecutionHooks {

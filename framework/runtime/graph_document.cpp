@@ -17,8 +17,8 @@ namespace fs = std::filesystem;
 namespace {
 
 const std::vector<std::string> top_level_keys = {"graph", "blocks"};
-const std::vector<std::string> graph_keys = {"name",       "description", "connections",
-                                             "chunk_size", "plugin_path", "include"};
+const std::vector<std::string> graph_keys = {
+    "name", "description", "connections", "chunk_size", "plugin_path", "include", "strict_missing"};
 
 bool is_identifier(std::string_view s) {
     if (s.empty() || !(std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_')) return false;
@@ -71,6 +71,14 @@ void read_graph_table(const toml::table& graph, GraphDocument& doc, const std::s
             }
         } else if (k == "chunk_size") {
             doc.chunk_size = to_value(node, file);
+        } else if (k == "strict_missing") {
+            if (!node.is_boolean()) {
+                out.error(location_of(node.source(), file),
+                          "graph.strict_missing must be true or false",
+                          "strict_missing = true makes any missing sample an error");
+                continue;
+            }
+            doc.strict_missing = node.as_boolean()->get();
         } else if (k == "include") {
             const Value files = to_value(node, file);
             auto add = [&](const Value& v) {
@@ -395,8 +403,12 @@ void apply_overrides(GraphDocument& doc, const std::vector<std::string>& assignm
         if (block == "graph") {
             if (param == "chunk_size")
                 doc.chunk_size = value;
+            else if (param == "strict_missing" && value.is_bool())
+                doc.strict_missing = value.as_bool();
             else
-                out.error(where, "only graph.chunk_size can be set from the command line");
+                out.error(where,
+                          "only graph.chunk_size and graph.strict_missing (true or false) can be "
+                          "set from the command line");
             continue;
         }
         BlockEntry* entry = doc.find_block(block);

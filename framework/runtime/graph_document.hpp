@@ -48,6 +48,7 @@ struct GraphDocument {
     std::vector<BlockEntry> blocks;
     std::vector<Connection> connections;
     std::optional<Value> chunk_size;
+    bool strict_missing = false;                    ///< any missing sample fails the run
     std::vector<std::filesystem::path> plugin_path; ///< resolved against the file's folder
     /// Parameter fragments to merge, resolved against the file's folder, with where each is named.
     std::vector<std::pair<std::filesystem::path, SourceLocation>> includes;

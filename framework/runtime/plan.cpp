@@ -1,6 +1,7 @@
 #include "runtime/plan.hpp"
 
 #include "runtime/context_access.hpp"
+#include "runtime/missing_data.hpp"
 #include "runtime/nearest_name.hpp"
 #include "runtime/parameter_check.hpp"
 
@@ -319,6 +320,7 @@ Plan build_plan(GraphDocument document, const PluginRegistry& registry,
         b.where = c.entry->where;
         b.params = std::move(c.params->params);
         b.defaulted = std::move(c.params->defaulted);
+        b.missing_policy = chosen_missing_policy(b.spec(), b.params);
         b.input_ports = std::move(c.inputs);
         b.output_ports = std::move(c.outputs);
         b.input_edges.assign(b.input_ports.size(), std::nullopt);
@@ -333,6 +335,7 @@ Plan build_plan(GraphDocument document, const PluginRegistry& registry,
         plan.edges.push_back(e);
     }
     plan.provenance = make_provenance(document, plan.blocks, options);
+    plan.strict_missing = options.strict_missing || document.strict_missing;
 
     // Start every block in order; a block whose upstream failed is not started (its inputs are
     // unknown), but independent branches still report their own errors.

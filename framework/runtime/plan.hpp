@@ -22,6 +22,7 @@ struct PlanOptions {
     std::filesystem::path output_dir = "."; ///< base of relative output paths
     std::filesystem::path scratch_dir;      ///< for whole-record blocks; default: system temp
     bool dry_run = false;                   ///< start blocks without letting them open files
+    bool strict_missing = false; ///< --strict: any missing sample in any stream fails the run
 };
 
 inline constexpr std::size_t default_chunk_size = 4096;
@@ -44,6 +45,7 @@ struct PlannedBlock {
     std::vector<std::vector<std::size_t>> output_edges;  ///< per output port
     std::vector<StreamInfo> inputs, outputs;
     RateChange rate;
+    MissingPolicy missing_policy = MissingPolicy::undeclared; ///< its `on_missing`
 
     const BlockSpec& spec() const { return registered->spec; }
 };
@@ -58,7 +60,8 @@ struct Plan {
     std::vector<PlannedBlock> blocks; ///< in execution (topological) order
     std::vector<PlannedEdge> edges;
     std::size_t chunk_size = default_chunk_size;
-    std::string provenance; ///< one line of JSON
+    std::string provenance;      ///< one line of JSON
+    bool strict_missing = false; ///< --strict or graph.strict_missing
 };
 
 /// Checks everything, reporting all errors at once through GraphError.

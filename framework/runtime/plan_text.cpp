@@ -1,5 +1,7 @@
 #include "runtime/plan_text.hpp"
 
+#include "runtime/missing_data.hpp"
+
 // Boost.Graph's edge iterator trips GCC 12's -Wmaybe-uninitialized once inlined at -O2 (a false
 // positive inside boost::optional); it is not our code, so the warning is silenced for this file.
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
@@ -57,8 +59,12 @@ void print_plan(const Plan& plan, std::ostream& out) {
             out << "       " << name << " = " << value.to_toml()
                 << (defaulted ? "   (default)" : "") << "\n";
         }
+        if (!b.input_ports.empty())
+            out << "       missing samples: " << missing_policy_name(b.missing_policy) << ": "
+                << missing_policy_text(b.spec(), b.missing_policy) << "\n";
         for (const std::string& line : b.block->summary()) out << "       " << line << "\n";
     }
+    if (plan.strict_missing) out << "strict: any missing sample in any stream fails the run\n";
 }
 
 void print_block_list(const PluginRegistry& registry, std::ostream& out) {
@@ -96,6 +102,10 @@ void print_block_spec(const RegisteredBlock& block, std::ostream& out) {
         ports("outputs", s.outputs);
     if (s.changes_rate) out << "changes the sample rate by an integer ratio\n";
     if (s.needs_uniform_rate) out << "needs uniformly sampled input\n";
+    if (s.kind() != BlockKind::source)
+        out << "missing samples: " << missing_policy_name(s.missing.policy) << ": "
+            << missing_policy_text(s, s.missing.policy)
+            << " (on_missing = \"hold\" or \"fail\" chooses the runtime's policies)\n";
     if (s.production == Production::variable && !s.inputs.empty())
         out << "emits a variable number of samples (may emit after the end of its input)\n";
     out << "parameters:";

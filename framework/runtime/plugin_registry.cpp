@@ -1,5 +1,7 @@
 #include "runtime/plugin_registry.hpp"
 
+#include "runtime/missing_data.hpp"
+
 #include <algorithm>
 #include <cstdlib>
 #include <system_error>
@@ -72,6 +74,7 @@ void PluginRegistry::load_file(const fs::path& file) {
         info.sdk_version = manifest.sdk_version;
         for (const BlockRegistration& reg : manifest.blocks) {
             BlockSpec spec = reg.spec();
+            add_missing_data_parameter(spec);
             const std::string type = spec.type;
             if (auto it = blocks_.find(type); it != blocks_.end()) {
                 conflicts_.push_back({type, it->second.file, file});

@@ -20,6 +20,7 @@ class Gain final : public Block {
 public:
     static BlockSpec spec() {
         return BlockSpec("gain", "Multiplies the signal by a constant factor: out = k in.")
+            .on_missing(MissingPolicy::propagate, "output missing exactly where the input is")
             .input("in", "signal")
             .output("out", "k times the signal")
             .param(ParamSpec::real("k", "the factor").default_to(1.0))
@@ -44,6 +45,7 @@ class Offset final : public Block {
 public:
     static BlockSpec spec() {
         return BlockSpec("offset", "Adds a constant: out = in + c.")
+            .on_missing(MissingPolicy::propagate, "output missing exactly where the input is")
             .input("in", "signal")
             .output("out", "signal plus c")
             .param(ParamSpec::real("c", "the constant, in the signal's unit").default_to(0.0));
@@ -66,6 +68,7 @@ class Binary final : public Block {
 public:
     static BlockSpec spec() {
         return BlockSpec(Op::type, Op::doc)
+            .on_missing(MissingPolicy::propagate, "output missing where either input is")
             .input("a", "first operand")
             .input("b", "second operand")
             .output("out", Op::result);

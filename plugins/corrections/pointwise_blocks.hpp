@@ -19,6 +19,7 @@ public:
     static BlockSpec spec() {
         return BlockSpec("polynomial",
                          "Polynomial of the input: out = sum_i c_i (in - centre)^i (Horner).")
+            .on_missing(MissingPolicy::propagate, "output missing exactly where the input is")
             .input("in", "x")
             .output("out", "the polynomial's value")
             .param(
@@ -54,6 +55,7 @@ public:
         return BlockSpec("scale_offset",
                          "Linear correction out = scale in + offset (a fixed sensitivity and "
                          "bias).")
+            .on_missing(MissingPolicy::propagate, "output missing exactly where the input is")
             .input("in", "signal")
             .output("out", "scale in + offset")
             .param(ParamSpec::real("scale", "the factor").default_to(1.0))
@@ -84,6 +86,9 @@ public:
         return BlockSpec("clip",
                          "Saturates the signal to [min, max]; `saturated` is 1 where a sample "
                          "was clipped, else 0 (NaN passes through unflagged).")
+            .on_missing(MissingPolicy::propagate,
+                        "both outputs missing exactly where the input is (a missing sample is "
+                        "neither clipped nor counted)")
             .input("in", "signal")
             .output("out", "clipped signal")
             .output("saturated", "1 where the sample was clipped, 0 elsewhere")
@@ -110,7 +115,7 @@ public:
             const double x = in[i];
             const bool clipped = x < lo || x > hi;
             out[i] = x < lo ? lo : (x > hi ? hi : x);
-            flag[i] = clipped ? 1.0 : 0.0;
+            flag[i] = is_missing(x) ? missing_sample : (clipped ? 1.0 : 0.0);
             n += clipped;
         }
         saturated_ += n;
@@ -148,6 +153,7 @@ public:
         return BlockSpec("unit_convert",
                          "Converts between units and sets the stream's unit: deg/s <-> rad/s, "
                          "degC <-> K, g <-> m/s^2 (standard gravity 9.80665).")
+            .on_missing(MissingPolicy::propagate, "output missing exactly where the input is")
             .input("in", "signal in `from` (or the stream's own unit)")
             .output("out", "signal in `to`")
             .param(ParamSpec::string("to", "target unit")
@@ -209,6 +215,10 @@ public:
                          "b(T)) / k(T), b and k polynomials in (T - t_ref_degc), from a "
                          "calibration file written by polyfit or from the coefficients given "
                          "here.")
+            .on_missing(MissingPolicy::bridge,
+                        "output missing where the signal is; a missing temperature is bridged "
+                        "with the last valid one for up to hold_temperature_s (the temperature "
+                        "changes slowly), beyond that the output is missing too")
             .input("in", "raw signal a_m")
             .input("temperature", "sensor temperature (same rate as in)", "degC")
             .output("out", "corrected signal a")
@@ -219,7 +229,13 @@ public:
             .param(ParamSpec::reals("offset", "b_0, b_1, ...: offset coefficients, in the "
                                               "signal's unit / degC^i"))
             .param(ParamSpec::reals("sensitivity",
-                                    "k_0, k_1, ...: sensitivity coefficients (default [1])"));
+                                    "k_0, k_1, ...: sensitivity coefficients (default [1])"))
+            .param(ParamSpec::real("hold_temperature_s",
+                                   "longest gap in the temperature bridged with its last valid "
+                                   "value (0: none)")
+                       .in_unit("s")
+                       .default_to(1.0)
+                       .at_least(0));
     }
     void start(StartContext& ctx) override {
         const Parameters& p = ctx.params();
@@ -253,9 +269,13 @@ public:
         }
         constant_k_ = cal_.sensitivity.size() == 1;
         inv_k0_ = 1.0 / cal_.sensitivity[0];
+        hold_samples_ = static_cast<std::uint64_t>(
+            std::floor(p.real("hold_temperature_s") * ctx.input(1).sample_rate_hz));
+        bridged_.resize(2 * ctx.chunk_size());
     }
     void process(ProcessContext& ctx) override {
-        const auto a = ctx.in(0), t = ctx.in(1);
+        const auto a = ctx.in(0);
+        const auto t = bridge_temperature(ctx.in(1));
         const auto out = ctx.out(0);
         const double tref = cal_.t_ref_degc;
         if (constant_k_) {
@@ -286,10 +306,44 @@ public:
                 ", k = " + list(cal_.sensitivity)};
     }
 
+    void finish(FinishContext& ctx) override {
+        if (bridged_samples_ > 0)
+            ctx.report("temperature_bridged_samples", static_cast<double>(bridged_samples_));
+    }
+
 private:
+    // The temperature with gaps of up to hold_samples_ filled by the last valid value; the
+    // span given when it has no gap to fill.
+    std::span<const double> bridge_temperature(std::span<const double> t) {
+        std::size_t i = 0;
+        while (i < t.size() && !is_missing(t[i])) ++i;
+        if (i == t.size() && t.size() > 0) {
+            since_valid_ = 0;
+            last_valid_ = t.back();
+            return t;
+        }
+        if (bridged_.size() < t.size()) bridged_.resize(t.size());
+        for (std::size_t k = 0; k < t.size(); ++k) {
+            if (!is_missing(t[k])) {
+                last_valid_ = t[k];
+                since_valid_ = 0;
+                bridged_[k] = t[k];
+            } else if (++since_valid_ <= hold_samples_ && !is_missing(last_valid_)) {
+                bridged_[k] = last_valid_;
+                ++bridged_samples_;
+            } else {
+                bridged_[k] = missing_sample;
+            }
+        }
+        return std::span<const double>(bridged_.data(), t.size());
+    }
+
     Calibration cal_;
     bool constant_k_ = true;
     double inv_k0_ = 1.0;
+    std::uint64_t hold_samples_ = 0, since_valid_ = 0, bridged_samples_ = 0;
+    double last_valid_ = missing_sample;
+    std::vector<double> bridged_;
 };
 
 /// Thermal-chamber profile: hold, ramp up, hold, ramp down, hold.

@@ -53,6 +53,10 @@ public:
                          "as polynomials in (T - t_ref) by least squares (incremental QR, bounded "
                          "memory), selects the order by BIC or a validation split, and writes "
                          "the calibration TOML that temperature_correction reads.")
+            .on_missing(MissingPolicy::skip,
+                        "a sample with a missing signal, temperature or reference is left out "
+                        "of the fit; the count is in the calibration file and the figures "
+                        "(skipped_samples)")
             .input("in", "measured signal a_m during the calibration")
             .input("temperature", "sensor temperature", "degC")
             .optional_input("reference", "true signal (e.g. turntable rate), in in's unit")
@@ -326,6 +330,7 @@ inline void PolyfitSink::finish(FinishContext& ctx) {
 
     ctx.report("order", order);
     ctx.report("samples", static_cast<double>(best->n));
+    ctx.report("skipped_samples", static_cast<double>(skipped_));
     ctx.report("residual_rms", rms, unit_);
     ctx.report("t_ref_degc", t_ref, "degC");
     for (int i = 0; i <= order; ++i) {

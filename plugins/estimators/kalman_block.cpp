@@ -18,6 +18,11 @@ BlockSpec KalmanBlock::spec() {
                "The model is written as in docs/models.md; outputs are named: signal, noise, "
                "measurement, a component, a state (component.state), each optionally with _std, "
                "and innovation, innovation_variance, nis, log_likelihood.")
+        .on_missing(MissingPolicy::skip,
+                    "a missing measurement skips the update (per channel); the filter only "
+                    "predicts there, so its outputs are the prediction with its growing "
+                    "standard deviation, and the predicted-only samples are reported "
+                    "(predicted_only_samples, longest_prediction_samples)")
         .inputs_named_by("inputs", "a measurement channel of the model, in order")
         .outputs_named_by("outputs", "an estimate, by name")
         .variable_production()
@@ -41,6 +46,7 @@ KalmanBlock::~KalmanBlock() {
 
 void KalmanBlock::start(StartContext& ctx) {
     const Parameters& p = ctx.params();
+    name_ = ctx.instance_name();
     model_ = est::model_from_value(p.value("model"));
     m_ = model_.measurement_size();
     n_ = model_.state_size();
@@ -118,8 +124,15 @@ void KalmanBlock::start(StartContext& ctx) {
 }
 
 void KalmanBlock::gather(const ProcessContext& ctx, std::size_t count) {
-    for (std::size_t k = 0; k < count; ++k)
-        for (std::size_t c = 0; c < m_; ++c) z_[k * m_ + c] = ctx.in(c)[k];
+    for (std::size_t k = 0; k < count; ++k) {
+        bool observed = false;
+        for (std::size_t c = 0; c < m_; ++c) {
+            const double z = ctx.in(c)[k];
+            z_[k * m_ + c] = z;
+            observed = observed || !is_missing(z);
+        }
+        predictions_.add(!observed);
+    }
 }
 
 bool KalmanBlock::wants(Kind kind, bool std_dev) const {
@@ -273,6 +286,7 @@ void KalmanBlock::emit(ProcessContext& ctx, std::size_t count, std::size_t out_o
 }
 
 void KalmanBlock::finish(FinishContext& ctx) {
+    predictions_.report(ctx, name_);
     if (!filter_) return;
     const est::FilterTotals totals = filter_->totals();
     if (totals.observed_samples == 0) return;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "estimate_outputs.hpp"
+#include "prediction_count.hpp"
 
 #include <sensorflow/estimation/kalman_filter.hpp>
 #include <sensorflow/estimation/rts_smoother.hpp>
@@ -50,6 +51,8 @@ private:
     std::FILE* time_spill_ = nullptr;
     std::uint64_t drained_ = 0;
     bool smoothed_ = false;
+    PredictionCount predictions_;
+    std::string name_;
 };
 
 } // namespace sensorflow::estimators

@@ -33,6 +33,11 @@ BlockSpec PseudoModelBlock::spec() {
                      "modelled (docs/pseudo_model.md). Outputs: signal, offset, sensitivity (each "
                      "optionally _std), innovation, innovation_variance, nis, log_likelihood, an "
                      "offset component or a state (component.state), optionally _std.")
+        .on_missing(MissingPolicy::skip,
+                    "a missing measurement skips the update; the filter only predicts there "
+                    "(the signal state holds its last estimate, the offset model "
+                    "propagates), and the predicted-only samples are reported "
+                    "(predicted_only_samples, longest_prediction_samples)")
         .input("in", "the sensor's measurement z")
         .outputs_named_by("outputs", "an estimate, by name")
         .param(ParamSpec::table("model",
@@ -124,6 +129,7 @@ PseudoModelBlock::Output PseudoModelBlock::parse_output(const std::string& name,
 
 void PseudoModelBlock::start(StartContext& ctx) {
     const Parameters& p = ctx.params();
+    name_ = ctx.instance_name();
     offset_ = est::model_from_value(p.value("model"));
     const StreamInfo& in = ctx.input(0);
     irregular_ = !in.is_uniform();
@@ -192,6 +198,7 @@ void PseudoModelBlock::process(ProcessContext& ctx) {
     if (out.nis.empty()) out.nis = std::span(nis_).first(count);
     const std::span<const double> times = irregular_ ? ctx.in_time(0) : std::span<const double>();
     filter_->run(ctx.in(0), out, times);
+    for (double z : ctx.in(0)) predictions_.add(is_missing(z));
     for (std::size_t k = 0; k < count; ++k)
         if (!std::isnan(out.nis[k])) {
             nis_sum_ += out.nis[k];
@@ -231,6 +238,7 @@ void PseudoModelBlock::process(ProcessContext& ctx) {
 }
 
 void PseudoModelBlock::finish(FinishContext& ctx) {
+    predictions_.report(ctx, name_);
     if (observed_ == 0) return;
     ctx.report("mean_nis", nis_sum_ / static_cast<double>(observed_));
     if (log_likelihood_requested_) ctx.report("log_likelihood", llf_sum_);

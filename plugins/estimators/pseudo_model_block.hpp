@@ -5,6 +5,8 @@
 // sensorflow/estimation/pseudo_model_ekf.hpp and docs/pseudo_model.md.
 #pragma once
 
+#include "prediction_count.hpp"
+
 #include <sensorflow/estimation/pseudo_model_ekf.hpp>
 #include <sensorflow/sdk.hpp>
 
@@ -40,6 +42,8 @@ private:
     estimation::RowVector row_;
     double nis_sum_ = 0.0, llf_sum_ = 0.0;
     std::uint64_t observed_ = 0;
+    PredictionCount predictions_;
+    std::string name_;
 };
 
 } // namespace sensorflow::estimators

@@ -65,6 +65,10 @@ public:
                    "new truth in % of the step; the RMS error over step_error_s before and after "
                    "the jump. Printed, reported (batch summary columns) and "
                    "written as JSON. Streaming; memory does not depend on the length.")
+            .on_missing(MissingPolicy::skip,
+                        "a missing estimate or raw sample is left out of every figure and "
+                        "counted (missing_estimate); the truth has no gaps (a missing truth "
+                        "sample is an error naming it)")
             .input("estimate", "the corrected signal")
             .input("truth", "the true signal")
             .optional_input("raw", "the uncorrected measurement (drift removed, attenuation)")

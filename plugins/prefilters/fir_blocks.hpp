@@ -21,7 +21,11 @@ public:
                                       "start as if the first sample had been there forever: no "
                                       "start-up transient")
                        .default_to(false))
-            .uniform_rate_only();
+            .uniform_rate_only()
+            .on_missing(MissingPolicy::restart,
+                        "output missing while the input is; at the next valid sample the "
+                        "history is filled with that value (the steady state), so no missing "
+                        "sample stays in the window");
     }
     void start(StartContext& ctx) final {
         fs_ = ctx.input(0).sample_rate_hz;
@@ -32,11 +36,15 @@ public:
         const auto in = ctx.in(0);
         if (in.empty()) return;
         if (first_) {
-            if (steady_)
-                for (std::size_t i = 0; i < filter_->taps().size(); ++i) filter_->push(in[0]);
+            if (steady_) filter_->fill(in[0]);
             first_ = false;
         }
-        filter_->process(in, ctx.out(0));
+        const auto out = ctx.out(0);
+        split_at_restarts(
+            in, after_missing_, [&](std::size_t begin, std::size_t end, bool restart) {
+                if (restart) filter_->fill(in[begin]);
+                filter_->process(in.subspan(begin, end - begin), out.subspan(begin, end - begin));
+            });
     }
     std::vector<std::string> summary() const override {
         const auto& taps = filter_->taps();
@@ -69,7 +77,7 @@ protected:
 private:
     double fs_ = 0.0;
     std::optional<dsp::FirFilter> filter_;
-    bool steady_ = false, first_ = true;
+    bool steady_ = false, first_ = true, after_missing_ = false;
 };
 
 class FirLowpass final : public FirBlock {
@@ -165,7 +173,11 @@ public:
                                                "20 factor for fir)")
                        .at_least(1))
             .rate_changing()
-            .uniform_rate_only();
+            .uniform_rate_only()
+            .on_missing(MissingPolicy::restart,
+                        "an output is missing when its input sample is; at the next valid "
+                        "sample the anti-alias filter restarts from its steady state for that "
+                        "value, keeping the decimation phase");
     }
     void start(StartContext& ctx) override {
         const Parameters& p = ctx.params();
@@ -198,7 +210,17 @@ public:
         });
         ctx.set_rate_change({1, static_cast<std::uint32_t>(factor_)});
     }
-    void process(ProcessContext& ctx) override { decimator_->process(ctx.in(0), ctx.out(0)); }
+    void process(ProcessContext& ctx) override {
+        const auto in = ctx.in(0);
+        const auto out = ctx.out(0);
+        std::size_t written = 0;
+        split_at_restarts(
+            in, after_missing_, [&](std::size_t begin, std::size_t end, bool restart) {
+                if (restart) decimator_->restart_steady_state(in[begin]);
+                written +=
+                    decimator_->process(in.subspan(begin, end - begin), out.subspan(written));
+            });
+    }
 
     std::vector<std::string> summary() const override {
         std::vector<std::string> lines{
@@ -223,7 +245,7 @@ public:
 private:
     double fs_ = 0.0;
     int factor_ = 2, order_ = 8;
-    bool chebyshev_ = true;
+    bool chebyshev_ = true, after_missing_ = false;
     std::optional<dsp::Decimator> decimator_;
     dsp::Sos sos_;
     std::vector<double> taps_;

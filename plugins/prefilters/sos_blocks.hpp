@@ -67,7 +67,12 @@ inline BlockSpec sos_block_spec(BlockSpec spec) {
                                   "scipy: 3 (2 sections + 1 - zeros at z = 0 ...))")
                    .at_least(0))
         .independent_inputs()
-        .uniform_rate_only();
+        .uniform_rate_only()
+        .on_missing(MissingPolicy::restart,
+                    "output missing while the input is; at the next valid sample the filter "
+                    "restarts from its steady state for that value (no start-up transient, no "
+                    "poisoned state); with zero_phase both passes restart the same way, so each "
+                    "stretch between gaps is filtered on its own");
 }
 
 class SosBlock : public Block {
@@ -109,7 +114,12 @@ public:
                 if (steady_) filter_->reset_steady_state(in[0]);
                 first_ = false;
             }
-            filter_->process(in.first(n), out.first(n));
+            split_at_restarts(in.first(n), after_missing_,
+                              [&](std::size_t begin, std::size_t end, bool restart) {
+                                  if (restart) filter_->reset_steady_state(in[begin]);
+                                  filter_->process(in.subspan(begin, end - begin),
+                                                   out.subspan(begin, end - begin));
+                              });
             ctx.consume(0, n);
             ctx.produce(0, n);
             if (ctx.end_of_input() && n == in.size()) ctx.finish_stream();
@@ -170,6 +180,7 @@ private:
     dsp::Sos sos_;
     std::optional<dsp::SosFilter> filter_;
     bool steady_ = false, zero_phase_ = false, first_ = true, backward_done_ = false;
+    bool after_missing_ = false;
     std::size_t padlen_ = 0, block_samples_ = 65536;
     std::filesystem::path scratch_;
     std::unique_ptr<dsp::ZeroPhaseFilter> zero_phase_filter_;

@@ -11,11 +11,18 @@ public:
     static BlockSpec spec() {
         return BlockSpec("csv_sink",
                          "Writes its inputs as columns of a CSV file, header from the port names.")
+            .on_missing(MissingPolicy::skip,
+                        "a missing sample is written as it is, by default as nan (reads back "
+                        "as NaN in numpy, pandas and csv_source), or as an empty cell with "
+                        "missing_as = \"empty\"")
             .inputs_named_by("columns", "a column of the file")
             .param(ParamSpec::output_file("path", "the CSV file to write").require())
             .param(
                 ParamSpec::strings("columns", "column (and input port) names, in order").require())
-            .param(ParamSpec::boolean("time", "write a first column time_s").default_to(true));
+            .param(ParamSpec::boolean("time", "write a first column time_s").default_to(true))
+            .param(ParamSpec::string("missing_as", "how a missing (NaN) sample is written")
+                       .default_to("nan")
+                       .one_of({"nan", "empty"}));
     }
     void start(StartContext& ctx) override {
         const Parameters& p = ctx.params();
@@ -28,6 +35,7 @@ public:
         for (const std::string& c : p.strings("columns")) header += (header.empty() ? "" : ",") + c;
         header_ = header + "\n";
         columns_ = ctx.input_count();
+        empty_missing_ = p.string("missing_as") == "empty";
     }
     void process(ProcessContext& ctx) override {
         if (!header_.empty()) {
@@ -45,7 +53,8 @@ public:
             }
             for (std::size_t c = 0; c < columns; ++c) {
                 if (c) file_.write(",");
-                file_.write_number(ctx.in(c)[i]);
+                const double v = ctx.in(c)[i];
+                if (!(empty_missing_ && is_missing(v))) file_.write_number(v);
             }
             file_.write("\n");
         }
@@ -59,7 +68,7 @@ public:
 private:
     OutputFile file_;
     std::string header_;
-    bool with_time_ = true;
+    bool with_time_ = true, empty_missing_ = false;
     double rate_ = 1.0, t0_ = 0.0;
     std::size_t columns_ = 0;
 };

@@ -12,6 +12,7 @@ namespace sensorflow::sinks {
 
 struct RunningStats {
     std::uint64_t count = 0, nan_count = 0;
+    std::uint64_t gaps = 0, longest_gap = 0, gap = 0; // runs of missing samples
     double mean = 0.0, m2 = 0.0, sum_squares = 0.0;
     double min = std::numeric_limits<double>::infinity(),
            max = -std::numeric_limits<double>::infinity();
@@ -20,8 +21,11 @@ struct RunningStats {
         for (double v : values) {
             if (std::isnan(v)) {
                 ++nan_count;
+                if (gap++ == 0) ++gaps;
+                longest_gap = std::max(longest_gap, gap);
                 continue;
             }
+            gap = 0;
             ++count;
             const double delta = v - mean;
             mean += delta / static_cast<double>(count);
@@ -44,6 +48,9 @@ public:
         return BlockSpec(
                    "stats",
                    "Count, mean, std, min, max and RMS of a stream; printed and optionally JSON.")
+            .on_missing(MissingPolicy::skip,
+                        "missing samples are left out of the figures and counted: nan_count, "
+                        "missing_gaps (runs of missing samples) and longest_gap_samples")
             .input("in", "the stream")
             .param(ParamSpec::output_file("path", "JSON file to write the figures to"));
     }
@@ -67,6 +74,8 @@ public:
             bool has_unit;
         } figures[] = {{"count", n, false},
                        {"nan_count", static_cast<double>(stats_.nan_count), false},
+                       {"missing_gaps", static_cast<double>(stats_.gaps), false},
+                       {"longest_gap_samples", static_cast<double>(stats_.longest_gap), false},
                        {"mean", any ? stats_.mean : nan, true},
                        {"std", any ? stats_.std_dev() : nan, true},
                        {"min", any ? stats_.min : nan, true},
@@ -98,6 +107,8 @@ public:
     static BlockSpec spec() {
         return BlockSpec("null",
                          "Discards its input (for benchmarks and for checking a graph runs).")
+            .on_missing(MissingPolicy::skip,
+                        "discarded like every other sample (the runtime reports how many)")
             .input("in", "the stream");
     }
     void start(StartContext&) override {}

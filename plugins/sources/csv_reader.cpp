@@ -67,6 +67,7 @@ CsvReader::CsvReader(std::filesystem::path path, CsvFormat format,
         field_of_.push_back(field);
         fields_needed_ = std::max(fields_needed_, field + 1);
     }
+    blank_is_row_ = format_.header ? header_.size() == 1 : fields_needed_ == 1;
     wanted_.assign(fields_needed_, 0);
     for (std::size_t c = 0; c < field_of_.size(); ++c) wanted_[field_of_[c]] = c + 1;
     fields_.resize(fields_needed_);
@@ -103,9 +104,17 @@ bool CsvReader::next_line(std::string_view& line) {
         begin_ += len + (nl ? 1 : 0);
         ++line_;
         if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+        if (line.empty() && blank_is_row_) {
+            // In a one-column file an empty cell is an empty line: a missing sample, unless
+            // nothing but empty lines follow (the end of the file).
+            if (blank_pending_++ == 0) blank_first_line_ = line_;
+            continue;
+        }
         if (line.empty() || (!format_.comment.empty() && line[0] == format_.comment[0] &&
                              line.starts_with(format_.comment)))
             continue;
+        blank_ready_ = blank_pending_;
+        blank_pending_ = 0;
         return true;
     }
 }
@@ -153,7 +162,36 @@ std::size_t CsvReader::read(std::size_t max_rows, const std::vector<double*>& va
     const bool plain_ok =
         std::string_view(",;\t| ").find(format_.delimiter) != std::string_view::npos;
     std::string_view line;
-    while (rows < max_rows && next_line(line)) {
+    while (rows < max_rows) {
+        if (blank_ready_ > 0) { // empty lines of a one-column file, before the line held
+            if (format_.missing == MissingValues::error) {
+                line_ = blank_first_line_;
+                fail(0, {}, "missing value (empty line)");
+            }
+            --blank_ready_;
+            if (format_.missing == MissingValues::skip_row) {
+                ++skipped_;
+                ++blank_first_line_;
+                continue;
+            }
+            for (std::size_t c = 0; c < values.size(); ++c)
+                values[c][rows] = std::numeric_limits<double>::quiet_NaN();
+            if (lines) (*lines)[rows] = blank_first_line_;
+            ++blank_first_line_;
+            ++rows;
+            continue;
+        }
+        if (held_) {
+            line = held_line_;
+            held_ = false;
+        } else {
+            if (!next_line(line)) break;
+            if (blank_ready_ > 0) { // emit those first; this line's view stays valid meanwhile
+                held_line_ = line;
+                held_ = true;
+                continue;
+            }
+        }
         if (plain_ok && parse_plain(line, values, rows)) {
             if (lines) (*lines)[rows] = line_;
             ++rows;

@@ -61,6 +61,10 @@ private:
     std::vector<std::size_t> wanted_;   // field index -> selected column + 1 (0: unused)
     std::size_t fields_needed_ = 0;
     std::vector<std::string_view> fields_; // scratch for one line
+    // One-column files: empty lines are missing samples (trailing ones are not rows).
+    bool blank_is_row_ = false, held_ = false;
+    std::uint64_t blank_pending_ = 0, blank_ready_ = 0, blank_first_line_ = 0;
+    std::string_view held_line_; // the line after empty ones, parsed after them
 };
 
 } // namespace sensorflow::sources

@@ -35,9 +35,16 @@ BlockSpec CsvSource::spec() {
         .param(ParamSpec::string("time_unit", "unit of the time column")
                    .default_to("s")
                    .one_of({"s", "ms", "us", "ns"}))
-        .param(ParamSpec::string("bad_time", "what to do with a time that does not increase")
+        .param(ParamSpec::string("bad_time",
+                                 "time faults (empty or infinite times, duplicates, steps back, "
+                                 "a wild value far ahead of its neighbours): error stops at the "
+                                 "first with its line; drop drops the faulty rows (after a step "
+                                 "back, every row until the times pass it again); split drops "
+                                 "single bad rows and starts a new segment at a clock reset, its "
+                                 "times shifted to go on after one missing sample. Every fault "
+                                 "is reported with its line")
                    .default_to("error")
-                   .one_of({"error", "drop"}))
+                   .one_of({"error", "drop", "split"}))
         .param(ParamSpec::strings("units", "unit of each column, in the order of `columns`"))
         .param(ParamSpec::boolean("header", "the first line names the columns").default_to(true))
         .param(ParamSpec::string("delimiter", "field separator (one character)").default_to(","))
@@ -77,7 +84,10 @@ void CsvSource::start(StartContext& ctx) {
                                               : MissingValues::keep_nan;
     has_time_ = p.has("time_column");
     time_scale_ = time_unit_scale(p.string("time_unit"));
-    drop_bad_time_ = p.string("bad_time") == "drop";
+    const std::string& bad_time = p.string("bad_time");
+    const BadTimePolicy time_policy = bad_time == "drop"    ? BadTimePolicy::drop
+                                      : bad_time == "split" ? BadTimePolicy::split
+                                                            : BadTimePolicy::error;
     if (!has_time_ && !p.has("sample_rate_hz"))
         throw ConfigError("csv_source needs sample_rate_hz, or a time_column to take time from",
                           p.block_location(),
@@ -133,7 +143,12 @@ void CsvSource::start(StartContext& ctx) {
         s.unit = units.empty() ? std::string() : units[i];
     }
     targets_.assign(columns_.size(), nullptr);
-    time_scratch_.assign(ctx.chunk_size(), 0.0);
+    if (has_time_) {
+        faults_.emplace(time_policy, 1.0 / rate, path_.string(), columns_.back());
+        scratch_chunk_ = ctx.chunk_size();
+        scratch_.assign(columns_.size() * scratch_chunk_, 0.0);
+        held_values_.assign(columns_.size() - 1, 0.0);
+    }
 }
 
 void CsvSource::open() {
@@ -141,44 +156,87 @@ void CsvSource::open() {
 }
 
 void CsvSource::process(ProcessContext& ctx) {
-    const std::size_t outputs = columns_.size() - (has_time_ ? 1 : 0);
+    if (has_time_) return process_timed(ctx);
     const std::size_t room = ctx.out(0).size();
-    for (std::size_t c = 0; c < outputs; ++c) targets_[c] = ctx.out(c).data();
-    if (has_time_) {
-        if (time_scratch_.size() < room) time_scratch_.resize(room);
-        targets_.back() = time_scratch_.data();
-    }
-    const std::size_t raw = reader_->read(room, targets_, has_time_ ? &lines_ : nullptr);
-    std::size_t rows = raw;
-    if (has_time_) {
-        // Times must increase; keep or drop each row accordingly, compacting in place.
-        std::size_t kept = 0;
-        for (std::size_t r = 0; r < rows; ++r) {
-            const double t = time_scratch_[r] * time_scale_;
-            if (!(t > last_time_)) {
-                if (!drop_bad_time_)
-                    throw DataError(path_.string() + ":" + std::to_string(lines_[r]) +
-                                    ": column '" + columns_.back() + "': time " +
-                                    detail::format_real(t) + " s does not increase (previous " +
-                                    detail::format_real(last_time_) + " s)" +
-                                    (std::isnan(t) ? "; the time cell is empty" : "") +
-                                    "; set bad_time = \"drop\" to drop such rows");
-                ++dropped_;
-                continue;
-            }
-            last_time_ = t;
-            for (std::size_t c = 0; c < outputs; ++c) ctx.out(c)[kept] = ctx.out(c)[r];
-            for (std::size_t c = 0; c < outputs; ++c) ctx.out_time(c)[kept] = t;
-            ++kept;
-        }
-        rows = kept;
-    }
+    for (std::size_t c = 0; c < columns_.size(); ++c) targets_[c] = ctx.out(c).data();
+    const std::size_t rows = reader_->read(room, targets_);
     ctx.produce_all(rows);
-    if (raw < room) ctx.finish_stream(); // read() stops short only at the end of the file
+    if (rows < room) ctx.finish_stream(); // read() stops short only at the end of the file
+}
+
+// Rows are read into scratch columns and go out as the time-fault filter accepts them; a call
+// reads on until its output is full or the file ends, so a long run of dropped rows never looks
+// like a stalled source. Rows beyond the output's room (a held row and a segment break can add
+// two) wait in a small queue for the next call.
+void CsvSource::process_timed(ProcessContext& ctx) {
+    const std::size_t outputs = columns_.size() - 1;
+    const std::size_t room = ctx.out(0).size();
+    std::size_t n = 0;
+    auto emit = [&](const double* values, std::size_t stride, double t) {
+        if (n < room) {
+            for (std::size_t c = 0; c < outputs; ++c) {
+                ctx.out(c)[n] = values ? values[c * stride] : missing_sample;
+                ctx.out_time(c)[n] = t;
+            }
+            ++n;
+            return;
+        }
+        for (std::size_t c = 0; c < outputs; ++c)
+            queue_.push_back(values ? values[c * stride] : missing_sample);
+        queue_.push_back(t);
+    };
+    while (queue_head_ < queue_.size() && n < room) {
+        emit(queue_.data() + queue_head_, 1, queue_[queue_head_ + outputs]);
+        queue_head_ += outputs + 1;
+    }
+    if (queue_head_ == queue_.size()) {
+        queue_.clear();
+        queue_head_ = 0;
+    }
+    const std::size_t chunk = scratch_chunk_;
+    const double* times = scratch_.data() + (columns_.size() - 1) * chunk;
+    std::uint64_t batch_first = next_row_;
+    auto accept = [&](std::uint64_t row, const TimeFaultFilter::Accepted& a) {
+        if (a.break_before) emit(nullptr, 0, a.break_time);
+        if (row >= batch_first) {
+            const std::size_t r = static_cast<std::size_t>(row - batch_first);
+            emit(scratch_.data() + r, chunk, a.time);
+        } else {
+            emit(held_values_.data(), 1, a.time);
+        }
+    };
+    while (n < room && !at_end_) {
+        const std::size_t want = std::min(room - n, chunk);
+        for (std::size_t c = 0; c < columns_.size(); ++c) targets_[c] = scratch_.data() + c * chunk;
+        const std::size_t raw = reader_->read(want, targets_, &lines_);
+        if (raw < want) at_end_ = true;
+        batch_first = next_row_;
+        for (std::size_t r = 0; r < raw; ++r) {
+            const std::uint64_t row = next_row_++;
+            faults_->offer(times[r] * time_scale_, lines_[r], row, accept);
+            if (faults_->held() && faults_->held_row() == row)
+                for (std::size_t c = 0; c < outputs; ++c) held_values_[c] = scratch_[c * chunk + r];
+        }
+        if (at_end_) faults_->finish(accept);
+    }
+    ctx.produce_all(n);
+    if (at_end_ && queue_.empty()) ctx.finish_stream();
 }
 
 void CsvSource::finish(FinishContext& ctx) {
-    if (dropped_ > 0) ctx.report("dropped_rows", static_cast<double>(dropped_));
+    if (faults_) {
+        const TimeFaultCounts& c = faults_->counts();
+        if (c.total() > 0) {
+            ctx.report("dropped_rows",
+                       static_cast<double>(c.invalid + c.duplicate + c.wild + c.backward_dropped));
+            ctx.report("time_invalid", static_cast<double>(c.invalid));
+            ctx.report("time_duplicates", static_cast<double>(c.duplicate));
+            ctx.report("time_wild", static_cast<double>(c.wild));
+            ctx.report("time_backward_dropped", static_cast<double>(c.backward_dropped));
+            ctx.report("clock_resets", static_cast<double>(c.resets));
+            for (std::string& line : faults_->report_lines()) ctx.print(std::move(line));
+        }
+    }
     if (reader_ && reader_->skipped_rows() > 0)
         ctx.report("skipped_rows", static_cast<double>(reader_->skipped_rows()));
 }

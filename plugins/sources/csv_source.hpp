@@ -4,10 +4,12 @@
 #pragma once
 
 #include "csv_reader.hpp"
+#include "time_faults.hpp"
 
 #include <sensorflow/sdk.hpp>
 
 #include <memory>
+#include <optional>
 
 namespace sensorflow::sources {
 
@@ -20,19 +22,26 @@ public:
 
 private:
     void open();
+    void process_timed(ProcessContext& ctx);
 
     std::filesystem::path path_;
     CsvFormat format_;
     std::vector<std::string> columns_;
     bool has_time_ = false;
     double time_scale_ = 1.0;
-    bool drop_bad_time_ = false;
     std::unique_ptr<CsvReader> reader_;
     std::vector<double*> targets_;
-    std::vector<double> time_scratch_;
+    // With a time column: rows are read into scratch columns (the time last), then emitted as
+    // the time-fault filter accepts them.
+    std::optional<TimeFaultFilter> faults_;
+    std::vector<double> scratch_; // column c of a batch at [c * scratch_chunk_, ...)
+    std::size_t scratch_chunk_ = 0;
+    std::vector<double> held_values_; // the row the filter holds back, if any
+    std::vector<double> queue_;       // rows (values, then time) waiting for output room
+    std::size_t queue_head_ = 0;
+    std::uint64_t next_row_ = 0;
+    bool at_end_ = false;
     std::vector<std::uint64_t> lines_; // file line of each row read, for time errors
-    double last_time_ = -std::numeric_limits<double>::infinity();
-    std::uint64_t dropped_ = 0;
 };
 
 } // namespace sensorflow::sources

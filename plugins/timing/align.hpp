@@ -33,6 +33,11 @@ public:
                    "sample before the first slow sample, or after the last one, is a DataError "
                    "naming its time, unless extrapolate = \"hold\" (the first or last slow value "
                    "is held). Slow times must increase.")
+            .on_missing(MissingPolicy::bridge,
+                        "missing slow samples are skipped: the slow channel is interpolated (or "
+                        "held) across them from the valid samples on both sides; a missing fast "
+                        "sample is passed through missing on `fast`, and `out` still gets the "
+                        "slow channel at its time")
             .input("fast", "the stream whose sample times the output takes")
             .input("slow", "the channel to bring onto those times")
             .output("out", "the slow channel at the fast stream's times")

@@ -29,12 +29,17 @@ public:
                          "steps (angle from angular rate).\n\n"
                          "out[0] = initial_value; out[i] = out[i-1] + (in[i-1] + in[i]) / 2 x "
                          "(t[i] - t[i-1]), with t the timestamps of an irregular stream or "
-                         "n / rate for a uniform one. An interval with a NaN sample at either end "
-                         "is skipped (adds nothing; the output holds its value and the skipped "
-                         "intervals and time are reported). Unit: \"deg/s\" gives \"deg\", "
+                         "n / rate for a uniform one. A missing (NaN) sample gives a missing "
+                         "output; the integral bridges the gap with the trapezoid between the "
+                         "valid samples on both sides (the gaps and the time bridged are "
+                         "reported). Unit: \"deg/s\" gives \"deg\", "
                          "\"rad/s\" \"rad\", any \"x/s\" \"x\", other units \"unit*s\". Reports "
                          "the final value as the figure final_value and prints it (beside "
                          "reference_value, when given). Times must increase.")
+            .on_missing(MissingPolicy::bridge,
+                        "output missing while the input is; the integral goes on across the gap "
+                        "by the trapezoid between the valid samples on both sides (exact for a "
+                        "rate linear across the gap), and the gaps bridged are reported")
             .input("in", "the stream to integrate (a rate, say deg/s)")
             .output("out", "its running integral (say deg)")
             .param(ParamSpec::real("initial_value", "value of the integral at the first sample, "
@@ -66,43 +71,58 @@ public:
         const auto in = ctx.in(0);
         const auto out = ctx.out(0);
         // Locals in the loop, state back after it (architecture notes, section 8).
-        double y = value_, pt = prev_t_, pv = prev_v_;
-        bool have = have_prev_;
+        double y = value_, pt = prev_t_, pv = prev_v_, seen = last_seen_t_;
+        std::uint64_t pi = prev_index_;
+        bool have = have_prev_, in_gap = in_gap_;
         for (std::size_t i = 0; i < in.size(); ++i) {
             const double v = in[i];
+            const std::uint64_t index = ctx.in_position(0) + i;
             const double t = period_ > 0.0 ? 0.0 : ctx.in_time(0)[i];
-            if (!have) {
-                have = true;
-            } else {
-                const double dt = period_ > 0.0 ? period_ : t - pt;
-                if (!(dt > 0.0))
-                    throw DataError("sample " + std::to_string(ctx.in_position(0) + i) +
+            if (period_ == 0.0) {
+                if (have_seen_ && !(t > seen))
+                    throw DataError("sample " + std::to_string(index) +
                                     " at t = " + detail::format_real(t) +
                                     " s does not come after the previous one (t = " +
-                                    detail::format_real(pt) + " s): times must increase");
-                if (std::isnan(v) || std::isnan(pv)) {
-                    ++skipped_;
-                    skipped_time_ += dt;
-                } else {
-                    y += 0.5 * (pv + v) * dt;
-                }
-                duration_ += dt;
+                                    detail::format_real(seen) + " s): times must increase");
+                seen = t;
+                have_seen_ = true;
             }
+            if (is_missing(v)) {
+                out[i] = missing_sample;
+                in_gap = have;
+                continue;
+            }
+            if (have) {
+                const double dt =
+                    period_ > 0.0 ? period_ * static_cast<double>(index - pi) : t - pt;
+                y += 0.5 * (pv + v) * dt;
+                duration_ += dt;
+                if (in_gap) {
+                    ++bridged_gaps_;
+                    bridged_time_ += dt;
+                }
+            }
+            in_gap = false;
+            have = true;
             out[i] = y;
             pt = t;
             pv = v;
+            pi = index;
         }
         value_ = y;
         prev_t_ = pt;
         prev_v_ = pv;
+        prev_index_ = pi;
+        last_seen_t_ = seen;
         have_prev_ = have;
+        in_gap_ = in_gap;
     }
 
     void finish(FinishContext& ctx) override {
         ctx.report("final_value", value_, unit_);
         ctx.report("duration_s", duration_, "s");
-        ctx.report("skipped_intervals", static_cast<double>(skipped_));
-        ctx.report("skipped_time_s", skipped_time_, "s");
+        ctx.report("bridged_gaps", static_cast<double>(bridged_gaps_));
+        ctx.report("bridged_time_s", bridged_time_, "s");
         const std::string u = unit_.empty() ? std::string() : " " + unit_;
         auto show = [](double v) { return std::fabs(v) >= 100.0 ? fixed(v, 1) : num(v, 4); };
         std::string line = label_ + ": " + show(value_) + u;
@@ -115,19 +135,20 @@ public:
             line += " (true " + num(*reference_) + u + ", error " + fixed(error, 2) + "%)";
         }
         line += " over " + num(duration_) + " s";
-        if (skipped_ > 0)
-            line += "; " + std::to_string(skipped_) + " intervals with NaN skipped (" +
-                    num(skipped_time_) + " s)";
+        if (bridged_gaps_ > 0)
+            line += "; " + std::to_string(bridged_gaps_) + (bridged_gaps_ == 1 ? " gap" : " gaps") +
+                    " of missing samples bridged (" + num(bridged_time_) + " s)";
         ctx.print(line);
     }
 
 private:
     double period_ = 0.0; // 1 / rate for uniform streams, 0 for timestamped ones
     double value_ = 0.0;
-    bool have_prev_ = false;
-    double prev_t_ = 0.0, prev_v_ = 0.0;
-    double duration_ = 0.0, skipped_time_ = 0.0;
-    std::uint64_t skipped_ = 0;
+    bool have_prev_ = false, have_seen_ = false, in_gap_ = false;
+    double prev_t_ = 0.0, prev_v_ = 0.0, last_seen_t_ = 0.0; // last valid sample; last time
+    std::uint64_t prev_index_ = 0;
+    double duration_ = 0.0, bridged_time_ = 0.0;
+    std::uint64_t bridged_gaps_ = 0;
     std::string unit_, label_;
     std::optional<double> reference_;
 };

@@ -25,6 +25,7 @@ public:
                    "out. Figures: count, mean and correction (= -mean), in the input's unit. "
                    "The file is written only when the run completes; an input without any "
                    "number is a DataError and writes nothing.")
+            .on_missing(MissingPolicy::skip, "missing samples are left out of the mean")
             .input("in", "the stream at rest")
             .param(ParamSpec::output_file("path", "the TOML fragment to write (e.g. "
                                                   "\"static_offset.toml\")")

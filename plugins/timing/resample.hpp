@@ -29,9 +29,15 @@ public:
                    "point on an input sample takes that sample's value). A first sample more than "
                    "1000 x "
                    "max_gap_s after the grid start (say, Unix-time stamps) is a DataError asking "
-                   "for start_time_s. An interval touching a "
-                   "NaN input sample gives NaN. The output is uniform, so every uniform-rate block "
+                   "for start_time_s. A missing (NaN) input sample is skipped: the interval runs "
+                   "between the valid samples around it. An interval longer than max_fill_s is a "
+                   "DataError naming both samples (a clock fault, not a dropout, or raise "
+                   "max_fill_s). The output is uniform, so every uniform-rate block "
                    "can follow. Input times must increase (a DataError names the sample).")
+            .on_missing(MissingPolicy::bridge,
+                        "missing samples are skipped: a grid point is interpolated between the "
+                        "valid samples around it when they are at most max_gap_s apart, and "
+                        "missing otherwise")
             .input("in", "the stream to resample")
             .output("out", "the stream on the uniform grid")
             .param(ParamSpec::real("rate_hz", "sample rate of the output grid")
@@ -44,6 +50,12 @@ public:
                        .in_unit("s")
                        .above(0.0)
                        .require())
+            .param(ParamSpec::real("max_fill_s",
+                                   "longest interval between input samples that is filled with "
+                                   "missing grid points; a longer one stops the run")
+                       .in_unit("s")
+                       .default_to(3600.0)
+                       .above(0.0))
             .param(ParamSpec::real("start_time_s", "time of the first grid point (default: see "
                                                    "above)")
                        .in_unit("s"))
@@ -61,6 +73,10 @@ public:
                    "must be a positive time (a gap threshold of " + detail::format_real(max_gap_) +
                        " s would call every interval a gap)",
                    "e.g. max_gap_s = 0.05 (a few nominal sample periods)");
+        max_fill_ = p.real("max_fill_s");
+        if (max_fill_ < max_gap_)
+            p.fail("max_fill_s",
+                   "must be at least max_gap_s (" + detail::format_real(max_gap_) + " s)");
         const StreamInfo& in = ctx.input(0);
         clock_ = SampleClock(in);
         if (p.has("start_time_s")) {
@@ -88,6 +104,11 @@ public:
         std::size_t i = 0, n = 0;
         while (i < in.size()) {
             const double t = clock_.time(ctx, 0, i), v = in[i];
+            if (is_missing(v) && std::isfinite(t)) { // bridged by the samples around it
+                ++i;
+                ++skipped_;
+                continue;
+            }
             if (!have_prev_) {
                 if (!std::isfinite(t))
                     throw DataError("sample " + std::to_string(ctx.in_position(0) + i) +
@@ -117,6 +138,15 @@ public:
                                 " s does not come after the previous one (t = " +
                                 detail::format_real(prev_t_) + " s): input times must increase");
             const double dt = t - prev_t_;
+            if (dt > max_fill_)
+                throw DataError(
+                    "sample " + std::to_string(ctx.in_position(0) + i) +
+                    " at t = " + detail::format_real(t) + " s comes " + num(dt) +
+                    " s after the previous valid one (t = " + detail::format_real(prev_t_) +
+                    " s), more than max_fill_s = " + num(max_fill_) +
+                    " s: a clock fault rather than a dropout? (csv_source's "
+                    "bad_time policies drop or split such rows; raise max_fill_s "
+                    "to fill it with missing samples)");
             const bool gap = dt > max_gap_;
             while (n < out.size() && grid(k_) <= t) {
                 const double g = grid(k_);
@@ -161,6 +191,7 @@ public:
         ctx.report("gap_nan_samples", static_cast<double>(gap_nan_));
         ctx.report("gaps_over_max", static_cast<double>(gaps_));
         ctx.report("longest_gap_s", longest_gap_, "s");
+        ctx.report("skipped_missing_samples", static_cast<double>(skipped_));
         if (gap_nan_ + leading_nan_ > 0 || gaps_ > 0)
             ctx.print(std::to_string(written_) + " samples at " + num(rate_) + " Hz; " +
                       std::to_string(gaps_) + " input gaps longer than " + num(max_gap_) +
@@ -177,12 +208,12 @@ private:
     }
 
     SampleClock clock_;
-    double rate_ = 1.0, max_gap_ = 1.0, offset_ = 0.0;
+    double rate_ = 1.0, max_gap_ = 1.0, max_fill_ = 3600.0, offset_ = 0.0;
     std::int64_t base_ = 0;
     std::uint64_t k_ = 0; // next grid index
     bool have_prev_ = false;
     double prev_t_ = 0.0, prev_v_ = 0.0;
-    std::uint64_t written_ = 0, leading_nan_ = 0, gap_nan_ = 0, gaps_ = 0;
+    std::uint64_t written_ = 0, leading_nan_ = 0, gap_nan_ = 0, gaps_ = 0, skipped_ = 0;
     double longest_gap_ = 0.0;
 };
 

@@ -111,6 +111,9 @@ public:
                    "percentiles come from a histogram of ln(step) with 0.1% bins, so they are "
                    "within 0.1% of the exact values (exact when the steps in a bin are equal); "
                    "min, max, mean, std and the longest gap are exact.")
+            .on_missing(MissingPolicy::skip,
+                        "a missing value still has its time, so it counts in the steps; the "
+                        "missing values are counted (nan_values)")
             .input("in", "the stream to report on (uniform or irregular)")
             .param(ParamSpec::real("gap_factor",
                                    "a step longer than gap_factor x the median step is a gap")

@@ -27,6 +27,118 @@ std::string allan_graph(const std::string& source, const std::string& sink_extra
 
 } // namespace
 
+namespace {
+
+// Allan, modified Allan and Hadamard sums over the complete clusters only, term by term from
+// running sums of y: the gap rule written out in the most direct way.
+id::StreamingAllan::Sums complete_cluster_sums(const std::vector<double>& y, std::size_t m) {
+    const std::size_t n = y.size();
+    std::vector<double> s(n + 1, 0.0);
+    std::vector<std::size_t> gaps(n + 1, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+        s[i + 1] = s[i] + (std::isnan(y[i]) ? 0.0 : y[i]);
+        gaps[i + 1] = gaps[i] + std::isnan(y[i]);
+    }
+    auto sum = [&](std::size_t a, std::size_t b) { return s[b] - s[a]; };
+    auto complete = [&](std::size_t a, std::size_t b) { return gaps[b] == gaps[a]; };
+    id::StreamingAllan::Sums out;
+    std::vector<double> d(n + 1, std::nan("")); // Allan term at phase point k
+    for (std::size_t k = 2 * m; k <= n; ++k) {
+        d[k] = sum(k - m, k) - sum(k - 2 * m, k - m);
+        if (!complete(k - 2 * m, k)) continue;
+        out.overlapping += d[k] * d[k];
+        ++out.overlapping_terms;
+    }
+    for (std::size_t k = 3 * m; k <= n; ++k) {
+        if (!complete(k - 3 * m, k)) continue;
+        const double h = sum(k - m, k) - 2 * sum(k - 2 * m, k - m) + sum(k - 3 * m, k - 2 * m);
+        out.hadamard += h * h;
+        ++out.hadamard_terms;
+    }
+    for (std::size_t j = 3 * m - 1; j <= n; ++j) {
+        if (!complete(j + 1 - 3 * m, j)) continue;
+        double w = 0;
+        for (std::size_t i = j + 1 - m; i <= j; ++i) w += d[i];
+        out.modified += w * w;
+        ++out.modified_terms;
+    }
+    return out;
+}
+
+} // namespace
+
+TEST_CASE("StreamingAllan over gaps: the sums of the complete clusters only") {
+    std::mt19937_64 rng(11);
+    std::normal_distribution<double> n01;
+    std::vector<double> y(30000);
+    for (auto& v : y) v = 2.0 + n01(rng);
+    // A leading gap, isolated missing samples, a run of 500, a trailing gap.
+    for (std::size_t i : {0u, 1u, 2u, 777u, 5001u, 5002u, 29998u, 29999u}) y[i] = std::nan("");
+    for (std::size_t i = 12000; i < 12500; ++i) y[i] = std::nan("");
+    const std::vector<std::size_t> sizes = {1, 2, 7, 64, 300, 2000, 9000};
+    id::StreamingAllan s(sizes, true, true);
+    for (std::size_t i = 0; i < y.size(); i += 1000)
+        s.push(std::span<const double>(y).subspan(i, std::min<std::size_t>(1000, y.size() - i)));
+    CHECK(s.missing() == 508);
+    for (std::size_t k = 0; k < sizes.size(); ++k) {
+        CAPTURE(sizes[k]);
+        const auto want = complete_cluster_sums(y, sizes[k]);
+        const auto& got = s.sums(k);
+        CHECK(got.overlapping_terms == want.overlapping_terms);
+        CHECK(got.hadamard_terms == want.hadamard_terms);
+        CHECK(got.modified_terms == want.modified_terms);
+        CHECK(got.overlapping == doctest::Approx(want.overlapping).epsilon(1e-9));
+        CHECK(got.hadamard == doctest::Approx(want.hadamard).epsilon(1e-9));
+        CHECK(got.modified == doctest::Approx(want.modified).epsilon(1e-9));
+    }
+}
+
+TEST_CASE("allan sink over gaps: a leading gap gives the curve of the rest; gaps reported") {
+    const auto dir = temp_folder();
+    std::mt19937_64 rng(3);
+    std::normal_distribution<double> n01;
+    std::vector<double> x(20000);
+    for (auto& v : x) v = 0.1 * n01(rng);
+    auto csv_of = [&](std::size_t from, std::size_t gap_begin, std::size_t gap_end) {
+        std::string csv = "x,y\n";
+        for (std::size_t i = from; i < x.size(); ++i)
+            csv += (i >= gap_begin && i < gap_end ? std::string("nan") : std::to_string(x[i])) +
+                   ",0\n";
+        return csv;
+    };
+    const std::string graph = allan_graph(
+        "type = \"csv_source\"\npath = \"data.csv\"\ncolumns = [\"x\"]\nsample_rate_hz = 100.0",
+        "fit = false");
+    write_file(dir / "data.csv", csv_of(300, 0, 0));
+    const auto cut = run_graph(graph, {}, 0, false, dir);
+    REQUIRE_MESSAGE(cut.error.empty(), cut.error);
+    const auto cut_rows = read_csv_numbers(dir / "curve.csv");
+    write_file(dir / "data.csv", csv_of(0, 0, 300));
+    const auto gap = run_graph(graph, {}, 0, false, dir);
+    REQUIRE_MESSAGE(gap.error.empty(), gap.error);
+    CHECK(figure(gap.result, "allan", "missing_samples") == 300);
+    CHECK(figure(gap.result, "allan", "in.missing_samples") == 300);
+    CHECK(figure(gap.result, "allan", "in.missing_gaps") == 1);
+    const auto gap_rows = read_csv_numbers(dir / "curve.csv");
+    REQUIRE(cut_rows.size() > 8);
+    REQUIRE(gap_rows.size() >= cut_rows.size());
+    for (std::size_t k = 0; k < cut_rows.size(); ++k) {
+        CAPTURE(cut_rows[k][0]);
+        CHECK(gap_rows[k][0] == cut_rows[k][0]);
+        CHECK(gap_rows[k][2] == doctest::Approx(cut_rows[k][2]).epsilon(1e-9)); // deviation
+        CHECK(gap_rows[k][3] == doctest::Approx(cut_rows[k][3]).epsilon(1e-9)); // interval
+    }
+    // A gap in the middle: white noise of std 0.1 at 100 Hz keeps adev = 0.1 / sqrt(tau fs).
+    write_file(dir / "data.csv", csv_of(0, 8000, 8300));
+    const auto mid = run_graph(graph, {}, 0, false, dir);
+    REQUIRE_MESSAGE(mid.error.empty(), mid.error);
+    for (const auto& r : read_csv_numbers(dir / "curve.csv")) {
+        if (r[0] > 2.0) break;
+        CAPTURE(r[0]);
+        CHECK(r[2] == doctest::Approx(0.1 / std::sqrt(r[0] * 100.0)).epsilon(0.15));
+    }
+}
+
 TEST_CASE("StreamingAllan equals allan_deviation (overlapping, modified, Hadamard)") {
     std::mt19937_64 rng(5);
     std::normal_distribution<double> n01;
@@ -230,16 +342,15 @@ TEST_CASE("allan: bad input is a clear error and writes nothing") {
         CHECK_FALSE(std::filesystem::exists(dir / "m.toml"));
         CHECK_FALSE(std::filesystem::exists(dir / "curve.csv"));
     }
-    SUBCASE("NaN gap") {
+    SUBCASE("every sample missing") {
         const auto dir = temp_folder();
-        write_file(dir / "data.csv", "x\n1\n2\nnan\n3\n1\n2\n4\n5\n");
+        write_file(dir / "data.csv", "x,y\nnan,1\nnan,2\nnan,3\nnan,4\n");
         const auto o =
             run_graph(allan_graph("type = \"csv_source\"\npath = \"data.csv\"\ncolumns = "
                                   "[\"x\"]\nsample_rate_hz = 10.0\nmissing = \"keep\"",
                                   "fit = false"),
                       {}, 0, false, dir);
-        CHECK(o.error.find("sample 2") != std::string::npos);
-        CHECK(o.error.find("NaN") != std::string::npos);
+        CHECK(o.error.find("every sample") != std::string::npos);
         CHECK_FALSE(std::filesystem::exists(dir / "curve.csv"));
     }
     SUBCASE("too short for a fit") {

@@ -145,7 +145,21 @@ TEST_CASE("arma_fit: bad input is a clear error and writes nothing") {
                                  "sample_rate_hz = 10.0\nmissing = \"keep\"",
                                  "path = \"m.toml\"\ntarget_block = \"kf\""),
                       {}, 0, false, dir);
-        CHECK(o.error.find("sample 123") != std::string::npos);
-        CHECK_FALSE(std::filesystem::exists(dir / "m.toml"));
+        // Fitted on the longest stretch without a missing sample: samples 124 .. 499.
+        REQUIRE_MESSAGE(o.error.empty(), o.error);
+        CHECK(figure(o.result, "fit", "missing_samples") == 1);
+        CHECK(figure(o.result, "fit", "samples") == 376);
+        std::string tail = "x\n";
+        for (int i = 124; i < 500; ++i)
+            tail += std::to_string(std::sin(i * 0.3) + 0.01 * (i % 7)) + "\n";
+        write_file(dir / "data.csv", tail);
+        const auto t = run_graph(arma_graph("type = \"csv_source\"\npath = \"data.csv\"\n"
+                                            "columns = [\"x\"]\nsample_rate_hz = 10.0",
+                                            "path = \"t.toml\"\ntarget_block = \"kf\""),
+                                 {}, 0, false, dir);
+        REQUIRE_MESSAGE(t.error.empty(), t.error);
+        CHECK(figure(o.result, "fit", "sigma2") == figure(t.result, "fit", "sigma2"));
+        CHECK(figure(o.result, "fit", "log_likelihood") ==
+              figure(t.result, "fit", "log_likelihood"));
     }
 }

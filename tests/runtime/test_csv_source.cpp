@@ -96,7 +96,7 @@ columns = ["b"]
 
     write_file(dir / "data.csv", "t,b\n0,1\n10,2\n10,3\n5,4\n40,5\n");
     CHECK(run_graph(timed, {}, 3, false, dir)
-              .error.find("data.csv:4: column 't': time 0.01 s does not increase") !=
+              .error.find("data.csv:4: column 't': time 0.01 s repeats the previous row's") !=
           std::string::npos);
     const auto dropped = run_graph(timed, {"src.bad_time=drop"}, 3, false, dir);
     REQUIRE(dropped.error.empty());

@@ -75,21 +75,23 @@ TEST_CASE("integrate: a cubic within the trapezoid error bound; NaN skips interv
     CHECK(std::fabs(got - (F(t.back()) - F(t[0]))) > 0.01 * bound);
     CHECK(figure_unit(o.result, "int", "final_value") == "m/s2*s");
 
-    // Two NaN samples: the three intervals that touch them add nothing; the output holds.
+    // Two missing samples: the output is missing there, and the integral bridges the gap with
+    // the trapezoid from sample 99 to sample 102 (error at most h^3 / 12 max |f''| over it).
     v[100] = std::nan("");
     v[101] = std::nan("");
     write_timed_csv(dir / "data.csv", "x", t, v);
     const auto n = run_graph(integrate_graph, {}, 7, false, dir);
     REQUIRE_MESSAGE((n.valid && n.error.empty()), (n.error));
-    const double lost = (F(t[102]) - F(t[99]));
-    CHECK(figure(n.result, "int", "skipped_intervals") == 3);
-    CHECK(figure(n.result, "int", "skipped_time_s") == doctest::Approx(t[102] - t[99]).scale(0));
-    CHECK(std::fabs(figure(n.result, "int", "final_value") - (F(t.back()) - F(t[0]) - lost)) <=
-          bound + 1e-9);
+    const double h = t[102] - t[99];
+    CHECK(figure(n.result, "int", "bridged_gaps") == 1);
+    CHECK(figure(n.result, "int", "bridged_time_s") == doctest::Approx(h).scale(0));
+    CHECK(std::fabs(figure(n.result, "int", "final_value") - (F(t.back()) - F(t[0]))) <=
+          bound + std::pow(h, 3) / 12 * 6);
     const auto rows = read_csv_numbers(dir / "o.csv");
-    CHECK(rows[100][1] == rows[99][1]);
-    CHECK(rows[102][1] == rows[99][1]);
-    CHECK(printed(n.result, "int").find("3 intervals with NaN skipped") != std::string::npos);
+    CHECK(std::isnan(rows[100][1]));
+    CHECK(std::isnan(rows[101][1]));
+    CHECK(rows[102][1] == doctest::Approx(rows[99][1] + 0.5 * (v[99] + v[102]) * h).epsilon(1e-12));
+    CHECK(printed(n.result, "int").find("1 gap of missing samples bridged") != std::string::npos);
 }
 
 TEST_CASE("integrate: uniform input, units, reference value printed") {

@@ -140,11 +140,12 @@ TEST_CASE("rotate-resampled: a uniform 500 Hz grid gives the same angle; bad gap
         CHECK(figure(o.result, "sampling", "gap_count") == 0);
         CHECK(figure(o.result, "uniform", "gap_nan_samples") == 0);
     }
-    // Gaps over 50 ms become NaN (never invented data), and the angle loses those intervals.
+    // Gaps over 50 ms become missing samples (never invented data); the integral bridges them.
     const auto strict = run_file(graph, out, {set, "uniform.max_gap_s=0.05"});
     REQUIRE(strict.valid);
     CHECK(figure(strict.result, "uniform", "gap_nan_samples") > 2000);
-    CHECK(figure(strict.result, "angle", "skipped_intervals") > 2000);
+    CHECK(figure(strict.result, "angle", "bridged_gaps") > 0);
+    CHECK(std::fabs(figure(strict.result, "angle", "final_value") - 720.0) < 0.03 * 720.0);
     for (const char* bad : {"uniform.max_gap_s=0", "uniform.max_gap_s=-1"}) {
         const auto o = run_file(graph, out, {set, bad});
         CHECK_FALSE(o.valid);
@@ -183,7 +184,7 @@ TEST_CASE("real graphs: bad input files stop with the place, and write nothing")
     const fs::path out = temp_folder();
     const auto b = run_file(real_graphs / "static-10min.toml", out, {"src.path=" + back.string()});
     CHECK(b.error.find("backwards.csv:1001: column 'time_s': time ") != std::string::npos);
-    CHECK(b.error.find("does not increase") != std::string::npos);
+    CHECK(b.error.find("goes back from the previous row's") != std::string::npos);
     CHECK_FALSE(fs::exists(out / "static_offset.toml"));
     const auto te =
         run_file(real_graphs / "rotate-2x360-ccw-z.toml", out, {"src.path=" + early.string()});

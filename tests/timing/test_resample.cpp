@@ -169,7 +169,7 @@ TEST_CASE("resample: times that go backwards are a DataError naming the sample")
     // csv_source's own check, which stops first and names the line.
     write_file(dir / "data.csv", "t,x\n0.1,1\n0.2,2\n0.15,3\n");
     const auto o = run_graph(resample_graph, {}, 0, false, dir);
-    CHECK(o.error.find("data.csv:4: column 't': time 0.15 s does not increase") !=
+    CHECK(o.error.find("data.csv:4: column 't': time 0.15 s goes back from the previous row's") !=
           std::string::npos);
     CHECK_FALSE(std::filesystem::exists(dir / "o.csv"));
 }

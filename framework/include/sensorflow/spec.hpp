@@ -11,6 +11,7 @@
 //   }
 #pragma once
 
+#include "sensorflow/missing.hpp"
 #include "sensorflow/value.hpp"
 
 #include <optional>
@@ -122,6 +123,10 @@ public:
     std::string ports_param_doc; ///< doc given to every generated port
     bool changes_rate = false;     ///< may call StartContext::set_rate_change
     bool needs_uniform_rate = false; ///< refuses irregular (timestamped) input streams
+    /// What the block does with missing (NaN) input samples (sensorflow/missing.hpp). Every block
+    /// with inputs declares it; the runtime adds the parameter `on_missing` (this policy by
+    /// default, or "hold" or "fail") and shows the declaration in `describe` and plans.
+    MissingData missing;
 
     BlockSpec&& input(std::string name, std::string doc, std::string unit = {}) && {
         inputs.push_back({std::move(name), std::move(doc), std::move(unit), false});
@@ -154,6 +159,10 @@ public:
     }
     BlockSpec&& rate_changing() && { changes_rate = true; return std::move(*this); }
     BlockSpec&& uniform_rate_only() && { needs_uniform_rate = true; return std::move(*this); }
+    BlockSpec&& on_missing(MissingPolicy policy, std::string what_it_does) && {
+        missing = {policy, std::move(what_it_does)};
+        return std::move(*this);
+    }
 
     BlockKind kind() const {
         if (inputs.empty() && input_ports_param.empty()) return BlockKind::source;

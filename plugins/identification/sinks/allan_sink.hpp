@@ -57,8 +57,14 @@ public:
                    "quantization as arma ma = [-1] (Q^2 fs^2), rate ramp as a ramp of slope R "
                    "with the sign of the recording's least-squares trend; bias "
                    "instability (flicker) has no finite state model and is left out (fit a "
-                   "Gauss-Markov hump instead). NaN samples, constant or too-short records and "
+                   "Gauss-Markov hump instead). Constant or too-short records, infinite samples "
+                   "and "
                    "non-finite fits are errors; then no file is written.")
+            .on_missing(MissingPolicy::skip,
+                        "every cluster whose span (2m samples, 3m for mdev and hdev) holds a "
+                        "missing sample is left out, so each cluster time averages the complete "
+                        "clusters only; the confidence intervals take the complete samples as "
+                        "the record length; the count is reported (missing_samples)")
             .input("in", "rate signal at rest (e.g. deg/s), uniformly sampled")
             .uniform_rate_only()
             .param(ParamSpec::output_file("path", "curve CSV to write").require())
@@ -209,13 +215,12 @@ public:
     void process(ProcessContext& ctx) override {
         const auto in = ctx.in(0);
         for (std::size_t i = 0; i < in.size(); ++i) {
+            if (is_missing(in[i])) continue;
             if (!std::isfinite(in[i]))
                 throw DataError(
                     "allan: sample " + std::to_string(ctx.in_position(0) + i) +
                     " (t = " + real_text(static_cast<double>(ctx.in_position(0) + i) / rate_) +
-                    " s) of '" + stream_ + "' is " + (std::isnan(in[i]) ? "NaN" : "infinite") +
-                    "; the Allan deviation needs a gap-free uniform record (cut or "
-                    "fill the gap first); nothing written");
+                    " s) of '" + stream_ + "' is infinite; nothing written");
             min_ = std::min(min_, in[i]);
             max_ = std::max(max_, in[i]);
         }
@@ -273,7 +278,8 @@ inline AllanCurve AllanSink::make_curve(AllanKind kind) const {
     const std::size_t spans = clusters_per_term(kind);
     const std::size_t largest =
         explicit_ ? n / spans : std::max<std::size_t>(1, n / std::max(spans, min_clusters_));
-    AllanCurve curve{kind, rate_, static_cast<std::size_t>(n), confidence_, {}};
+    // With gaps, the confidence intervals take the complete samples as the record length.
+    AllanCurve curve{kind, rate_, static_cast<std::size_t>(n - allan_->missing()), confidence_, {}};
     for (std::size_t s = 0; s < allan_->sizes().size(); ++s) {
         const std::size_t m = allan_->sizes()[s];
         if (m > largest || m * spans > n) break;
@@ -296,6 +302,7 @@ inline AllanCurve AllanSink::make_curve(AllanKind kind) const {
             pt.variance = sums.hadamard / (6.0 * mm * mm * static_cast<double>(pt.terms));
             break;
         }
+        if (pt.terms == 0) continue; // every cluster of this size touches a gap
         pt.deviation = std::sqrt(pt.variance);
         curve.points.push_back(pt);
     }
@@ -332,6 +339,8 @@ inline void AllanSink::finish(FinishContext& ctx) {
                         real_text(static_cast<double>(allan_->sizes().back()) / rate_) +
                         " s needs " + std::to_string(allan_->sizes().back() * spans_) +
                         " samples; nothing written");
+    if (allan_->missing() == n)
+        throw DataError(who + ": every sample of '" + stream_ + "' is missing; nothing written");
     if (!(max_ > min_))
         throw DataError(who + ": all " + std::to_string(n) + " samples of '" + stream_ +
                         "' equal " + real_text(min_) +
@@ -389,7 +398,11 @@ inline void AllanSink::finish(FinishContext& ctx) {
     curve_file_.write(s);
 
     ctx.report("samples", static_cast<double>(n));
+    ctx.report("missing_samples", static_cast<double>(allan_->missing()));
     ctx.report("duration_s", duration, "s");
+    if (allan_->missing() > 0)
+        ctx.print(who + ": " + std::to_string(allan_->missing()) +
+                  " missing samples; every cluster that touches one is left out");
     ctx.report("cluster_times", static_cast<double>(curve.points.size()));
     ctx.print(who + ": overlapping Allan deviation of '" + stream_ + "' at " +
               std::to_string(curve.points.size()) + " cluster times " +

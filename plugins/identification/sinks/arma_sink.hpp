@@ -55,6 +55,10 @@ public:
                    "the record is spilled to the scratch folder and at most max_fit_samples "
                    "(the first) are read back. NaN samples, constant or too-short records, "
                    "failed or non-finite fits are errors, and no file is written.")
+            .on_missing(MissingPolicy::skip,
+                        "the model is fitted on the longest stretch without a missing sample "
+                        "(an ARMA fit needs consecutive samples); the missing samples and the "
+                        "stretch used are reported")
             .input("in", "signal at rest (e.g. a gyro offset, deg/s), uniformly sampled")
             .uniform_rate_only()
             .param(ParamSpec::output_file("path", "parameter file to write the model to (needs "
@@ -166,12 +170,16 @@ public:
     void process(ProcessContext& ctx) override {
         const auto in = ctx.in(0);
         for (std::size_t i = 0; i < in.size(); ++i) {
+            if (is_missing(in[i])) { // the stretch ends; only valid samples are spilled
+                ++missing_;
+                if (run_ > longest_.length) longest_ = {spill_.size() - run_, run_, run_index_};
+                run_ = 0;
+                continue;
+            }
             if (!std::isfinite(in[i]))
                 throw DataError("arma_fit: sample " + std::to_string(ctx.in_position(0) + i) +
-                                " of '" + stream_ + "' is " +
-                                (std::isnan(in[i]) ? "NaN" : "infinite") +
-                                "; identification needs a gap-free uniform record (cut or fill "
-                                "the gap first); nothing written");
+                                " of '" + stream_ + "' is infinite; nothing written");
+            if (run_++ == 0) run_index_ = ctx.in_position(0) + i;
             spill_.push(in[i]);
         }
     }
@@ -198,6 +206,12 @@ private:
     std::size_t lags_ = 0, needed_ = 20;
     std::uint64_t max_fit_ = 200000;
     std::optional<ArmaFromFile> validate_;
+    // Gaps: the fit uses the longest stretch without a missing sample.
+    struct Stretch {
+        std::uint64_t spill_offset = 0, length = 0, first_index = 0;
+    };
+    Stretch longest_;
+    std::uint64_t run_ = 0, run_index_ = 0, missing_ = 0;
     SampleSpill spill_;
     std::optional<OutputFile> file_;
 };
@@ -236,7 +250,14 @@ inline ArmaFit ArmaSink::fit_ar(std::span<const double> x, unsigned p) const {
 
 inline void ArmaSink::finish(FinishContext& ctx) {
     const std::string who = "arma_fit '" + name_ + "'";
-    const std::uint64_t total = spill_.size();
+    if (run_ > longest_.length) longest_ = {spill_.size() - run_, run_, run_index_};
+    const std::uint64_t total = longest_.length;
+    if (missing_ > 0)
+        ctx.print(who + ": " + std::to_string(missing_) +
+                  " missing samples; fitted on the longest stretch without one: " +
+                  std::to_string(longest_.length) + " samples from sample " +
+                  std::to_string(longest_.first_index));
+    ctx.report("missing_samples", static_cast<double>(missing_));
     if (total < needed_)
         throw DataError(
             who + ": '" + stream_ + "' has " + std::to_string(total) + " samples; " +
@@ -245,7 +266,7 @@ inline void ArmaSink::finish(FinishContext& ctx) {
                                         : std::string())
                    : std::string("the validation")) +
             " needs at least " + std::to_string(needed_) + " (10 per parameter); nothing written");
-    std::vector<double> raw = spill_.read(max_fit_);
+    std::vector<double> raw = spill_.read(max_fit_, longest_.spill_offset);
     {
         double lo = raw[0], hi = raw[0];
         for (double v : raw) lo = std::min(lo, v), hi = std::max(hi, v);

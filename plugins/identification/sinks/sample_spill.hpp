@@ -48,11 +48,12 @@ public:
     }
     std::uint64_t size() const { return count_ + buffer_.size(); }
 
-    /// The first `limit` samples (all when fewer).
-    std::vector<double> read(std::uint64_t limit) {
+    /// The first `limit` samples from `first` on (all when fewer).
+    std::vector<double> read(std::uint64_t limit, std::uint64_t first = 0) {
         flush();
-        std::vector<double> out(static_cast<std::size_t>(std::min(limit, count_)));
-        if (std::fseek(file_, 0, SEEK_SET) != 0 ||
+        const std::uint64_t available = first < count_ ? count_ - first : 0;
+        std::vector<double> out(static_cast<std::size_t>(std::min(limit, available)));
+        if (std::fseek(file_, static_cast<long>(first * sizeof(double)), SEEK_SET) != 0 ||
             std::fread(out.data(), sizeof(double), out.size(), file_) != out.size())
             throw Error("cannot read the spill file back: " + std::string(std::strerror(errno)));
         return out;

@@ -10,9 +10,15 @@
 //   one modified Allan window    sum of the last m Allan terms, slid with Kahan compensation
 // whose squares are summed. Only the last spans * m_max + block phase points are needed: they
 // live in a ring buffer of a power-of-two size (spans = 2 for Allan only, 3 with modified or
-// Hadamard). Memory: 16 bytes per ring entry, e.g. 2^21 entries = 32 MiB for m_max = 2^19 and
-// Allan only. Work: O(number of cluster sizes) per sample; the samples are processed in blocks,
-// one cluster size at a time, so each inner loop streams through three or four ring regions.
+// Hadamard). Memory: 24 bytes per ring entry, e.g. 2^21 entries = 48 MiB for m_max = 2^19 and
+// Allan only.
+//
+// Gaps: a missing (NaN) sample enters the phase as a zero deviation from y_0, and a term is
+// counted only when the samples it spans (2m, or 3m for Hadamard and modified Allan) hold no
+// missing one: the estimate is the mean over the complete clusters, so a gap costs the clusters
+// that touch it and biases nothing. A ring of missing-sample counts (prefix sums) tells in O(1).
+// Work: O(number of cluster sizes) per sample; the samples are processed in blocks, one cluster
+// size at a time, so each inner loop streams through three or four ring regions.
 #pragma once
 
 #include <cmath>
@@ -45,16 +51,20 @@ public:
         while (cap < needed) cap *= 2;
         hi_.assign(cap, 0.0);
         lo_.assign(cap, 0.0);
+        missing_before_.assign(cap, 0);
         mask_ = cap - 1;
     }
 
     const std::vector<std::size_t>& sizes() const { return sizes_; }
     const Sums& sums(std::size_t i) const { return sums_[i]; }
     std::uint64_t count() const { return k_; }
+    std::uint64_t missing() const { return missing_; }
     std::size_t ring_entries() const { return hi_.size(); }
-    std::size_t memory_bytes() const { return hi_.size() * 2 * sizeof(double); }
+    std::size_t memory_bytes() const {
+        return hi_.size() * (2 * sizeof(double) + sizeof(std::uint64_t));
+    }
 
-    /// Adds finite samples.
+    /// Adds samples: finite, or NaN for missing ones.
     void push(std::span<const double> y) {
         while (!y.empty()) {
             const std::size_t n = std::min(block, y.size());
@@ -75,12 +85,22 @@ private:
     };
 
     void push_block(std::span<const double> y) {
-        if (k_ == 0) origin_ = y[0];
+        if (!have_origin_)
+            for (double v : y)
+                if (!std::isnan(v)) {
+                    origin_ = v;
+                    have_origin_ = true;
+                    break;
+                }
         // Extend the phase (Knuth two-sum, renormalised).
         double hi = hi_[k_ & mask_], lo = lo_[k_ & mask_];
+        std::uint64_t missing = missing_before_[k_ & mask_];
         const std::uint64_t first = k_ + 1;
         for (std::size_t i = 0; i < y.size(); ++i) {
-            const double v = y[i] - origin_;
+            const bool gap = std::isnan(y[i]);
+            missing += gap;
+            missing_before_[(first + i) & mask_] = missing;
+            const double v = gap ? 0.0 : y[i] - origin_;
             const double s = hi + v;
             const double bv = s - hi;
             const double e = (hi - (s - bv)) + (v - bv);
@@ -92,6 +112,15 @@ private:
         }
         const std::uint64_t last = k_ + y.size(); // phase points first..last are new
         k_ = last;
+        missing_ = missing;
+        // A term new in this block spans at most `widest` samples before its phase point.
+        const std::uint64_t widest =
+            ((modified_ || hadamard_) ? 3 : 2) * (sizes_.empty() ? 1 : sizes_.back());
+        const std::uint64_t earliest = first > widest ? first - widest : 0;
+        if (missing_before_[last & mask_] != missing_before_[earliest & mask_]) {
+            push_terms_with_gaps(first, last);
+            return;
+        }
         const double* H = hi_.data();
         const double* L = lo_.data();
         const std::uint64_t mask = mask_;
@@ -154,13 +183,68 @@ private:
         }
     }
 
+    // The same sums, term by term, leaving out every term whose span holds a missing sample.
+    // Used for the blocks where a term can touch one (rare), so the gap-free path stays fast.
+    void push_terms_with_gaps(std::uint64_t first, std::uint64_t last) {
+        const double* H = hi_.data();
+        const double* L = lo_.data();
+        const std::uint64_t* M = missing_before_.data();
+        const std::uint64_t mask = mask_;
+        auto diff = [H, L, mask](std::uint64_t b, std::uint64_t a) {
+            return (H[b & mask] - H[a & mask]) + (L[b & mask] - L[a & mask]);
+        };
+        auto complete = [M, mask](std::uint64_t b, std::uint64_t a) { // samples a..b-1
+            return M[b & mask] == M[a & mask];
+        };
+        for (std::size_t s = 0; s < sizes_.size(); ++s) {
+            const std::uint64_t m = sizes_[s];
+            Sums& acc = sums_[s];
+            if (last < 2 * m) break;
+            const std::uint64_t from = std::max<std::uint64_t>(first, 2 * m);
+            for (std::uint64_t k = from; k <= last; ++k) {
+                if (!complete(k, k - 2 * m)) continue;
+                const double d = diff(k, k - m) - diff(k - m, k - 2 * m);
+                acc.overlapping += d * d;
+                ++acc.overlapping_terms;
+            }
+            if (hadamard_ && last >= 3 * m)
+                for (std::uint64_t j = std::max<std::uint64_t>(first, 3 * m); j <= last; ++j) {
+                    if (!complete(j, j - 3 * m)) continue;
+                    const double d =
+                        diff(j, j - m) - 2.0 * diff(j - m, j - 2 * m) + diff(j - 2 * m, j - 3 * m);
+                    acc.hadamard += d * d;
+                    ++acc.hadamard_terms;
+                }
+            if (modified_) {
+                Window w = windows_[s];
+                for (std::uint64_t j = from; j <= last; ++j) {
+                    const std::uint64_t i = j - 2 * m;
+                    const double d = diff(j, j - m) - diff(j - m, j - 2 * m);
+                    if (i < m) {
+                        w.add(d);
+                    } else {
+                        const double old = diff(j - m, j - 2 * m) - diff(j - 2 * m, j - 3 * m);
+                        w.add(d - old);
+                    }
+                    if (i + 1 >= m && complete(j, j + 1 - 3 * m)) {
+                        acc.modified += w.sum * w.sum;
+                        ++acc.modified_terms;
+                    }
+                }
+                windows_[s] = w;
+            }
+        }
+    }
+
     std::vector<std::size_t> sizes_;
     bool modified_, hadamard_;
     std::vector<Sums> sums_;
     std::vector<Window> windows_;
     std::vector<double> hi_, lo_;
-    std::uint64_t mask_ = 0, k_ = 0;
+    std::vector<std::uint64_t> missing_before_; ///< missing samples before each phase point
+    std::uint64_t mask_ = 0, k_ = 0, missing_ = 0;
     double origin_ = 0.0;
+    bool have_origin_ = false;
 };
 
 } // namespace sensorflow::identification

@@ -1,5 +1,6 @@
 # Filter design and streaming filtering for the prefilter blocks (namespace sensorflow::dsp).
-# Standalone: it needs only the standard library, so the blocks and the tests link it directly.
+# It needs only the standard library and the SDK's header-only missing-data contract, so the
+# blocks and the tests link it directly.
 add_library(sensorflow_filter_design STATIC
   src/filter_design_error.cpp
   src/sos.cpp
@@ -17,6 +18,8 @@ add_library(sensorflow_filter_design STATIC
 add_library(sensorflow::filter_design ALIAS sensorflow_filter_design)
 target_include_directories(sensorflow_filter_design PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(sensorflow_filter_design PUBLIC cxx_std_20)
+# sensorflow/missing.hpp: the missing-data contract the streaming filters follow.
+target_link_libraries(sensorflow_filter_design PUBLIC sensorflow::sdk)
 # The library ends up inside plugin modules built with hidden visibility; keep its symbols private
 # there too, so two plugins linking it cannot interpose each other's copies.
 set_target_properties(sensorflow_filter_design PROPERTIES

@@ -82,6 +82,13 @@ std::size_t Decimator::process(std::span<const double> in, std::span<double> out
     return written;
 }
 
+void Decimator::restart_steady_state(double x0) {
+    if (auto* fir = std::get_if<FirFilter>(&filter_))
+        fir->fill(x0);
+    else
+        std::get<SosFilter>(filter_).reset_steady_state(x0);
+}
+
 void Decimator::reset() {
     phase_ = 0;
     std::visit([](auto& filter) { filter.reset(); }, filter_);

@@ -3,6 +3,8 @@
 #include "sensorflow/dsp/filter_design_error.hpp"
 #include "spill_file.hpp"
 
+#include <sensorflow/missing.hpp>
+
 #include <algorithm>
 #include <stdexcept>
 #include <string>
@@ -98,7 +100,8 @@ void ZeroPhaseFilter::start_forward_pass() {
     while (done < padlen_) {
         const std::size_t n = std::min(block_samples_, padlen_ - done);
         for (std::size_t i = 0; i < n; ++i) block_[i] = 2.0 * x0 - head_[padlen_ - done - i];
-        filter_.process(std::span(block_).first(n), std::span(block_).first(n));
+        filter_restarting(std::span(block_).first(n), std::span(block_).first(n),
+                          forward_after_missing_);
         done += n;
     }
     forward_started_ = true;
@@ -110,7 +113,7 @@ void ZeroPhaseFilter::forward(std::span<const double> in) {
     while (!in.empty()) {
         const std::size_t n = std::min(block_samples_, in.size());
         const std::span<double> block = std::span(block_).first(n);
-        filter_.process(in.first(n), block);
+        filter_restarting(in.first(n), block, forward_after_missing_);
         spill_->write(spilled_, block);
         spilled_ += n;
         last_forward_output_ = block[n - 1];
@@ -130,17 +133,26 @@ void ZeroPhaseFilter::finish() {
     std::vector<double>& end_outputs = head_; // head_ is free once the forward pass started
     end_outputs.resize(padlen_);
     for (std::size_t i = 0; i < padlen_; ++i) end_outputs[i] = 2.0 * last(0) - last(i + 1);
-    filter_.process(end_outputs, end_outputs);
+    filter_restarting(end_outputs, end_outputs, forward_after_missing_);
     const double y_last = padlen_ > 0 ? end_outputs.back() : last_forward_output_;
 
     filter_.reset_steady_state(y_last);
+    bool backward_after_missing = is_missing(y_last);
     std::reverse(end_outputs.begin(), end_outputs.end());
-    filter_.process(end_outputs, end_outputs);
-    backward_pass();
+    filter_restarting(end_outputs, end_outputs, backward_after_missing);
+    backward_pass(backward_after_missing);
     finished_ = true;
 }
 
-void ZeroPhaseFilter::backward_pass() {
+void ZeroPhaseFilter::filter_restarting(std::span<const double> in, std::span<double> out,
+                                        bool& after_missing) {
+    split_at_restarts(in, after_missing, [&](std::size_t begin, std::size_t end, bool restart) {
+        if (restart) filter_.reset_steady_state(in[begin]);
+        filter_.process(in.subspan(begin, end - begin), out.subspan(begin, end - begin));
+    });
+}
+
+void ZeroPhaseFilter::backward_pass(bool after_missing) {
     // From the end of the file to its start; each block is replaced by the final output, which
     // drain() then reads forward.
     std::size_t stop = spilled_;
@@ -149,7 +161,7 @@ void ZeroPhaseFilter::backward_pass() {
         const std::span<double> block = std::span(block_).first(stop - start);
         spill_->read(start, block);
         std::reverse(block.begin(), block.end());
-        filter_.process(block, block);
+        filter_restarting(block, block, after_missing);
         std::reverse(block.begin(), block.end());
         spill_->write(start, block);
         stop = start;

@@ -31,6 +31,9 @@ public:
     std::size_t process(std::span<const double> in, std::span<double> out);
     /// Back to rest, the next input being sample 0 again.
     void reset();
+    /// As if the constant `x0` had been there forever, keeping the phase: the restart after
+    /// missing samples.
+    void restart_steady_state(double x0);
 
 private:
     Decimator(int factor, std::variant<SosFilter, FirFilter> filter);

@@ -27,6 +27,10 @@ public:
         history_[position_] = x;
         history_[position_ + taps_.size()] = x;
     }
+    /// A history of `x0` only: the steady state of a constant input (lfilter_zi * x0).
+    void fill(double x0) {
+        for (std::size_t i = 0; i < taps_.size(); ++i) push(x0);
+    }
     /// Output for the newest sample pushed.
     double output() const;
 

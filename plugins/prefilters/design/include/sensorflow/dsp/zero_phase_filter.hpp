@@ -41,6 +41,12 @@ class SpillFile;
 ///
 /// Memory bound: block_samples + 2 * (padlen + 1) doubles, whatever the recording length;
 /// disk: 8 bytes per sample. I/O errors throw std::system_error naming the folder.
+///
+/// Missing (NaN) samples: both passes restart from their steady state at the first valid sample
+/// after a gap (sensorflow/missing.hpp), so the output is missing exactly where the input is and
+/// each stretch between gaps is filtered forward and backward on its own, its inner ends started
+/// from the steady state instead of scipy's odd extension. Without missing samples the output is
+/// sosfiltfilt's.
 class ZeroPhaseFilter {
 public:
     ZeroPhaseFilter(Sos sos, const std::filesystem::path& spill_folder,
@@ -65,7 +71,9 @@ public:
 private:
     void start_forward_pass();
     void forward(std::span<const double> in);
-    void backward_pass();
+    void backward_pass(bool after_missing);
+    /// Runs the filter over `in` into `out`, restarting it at every restart point.
+    void filter_restarting(std::span<const double> in, std::span<double> out, bool& after_missing);
 
     SosFilter filter_;
     std::size_t padlen_;
@@ -79,6 +87,7 @@ private:
     std::size_t spilled_ = 0;        ///< forward outputs written to the file so far
     std::size_t pushed_ = 0;
     std::size_t drained_ = 0;
+    bool forward_after_missing_ = false; ///< the forward state may hold a missing sample
     bool forward_started_ = false;
     bool finished_ = false;
 };

@@ -1,0 +1,151 @@
+#include "runtime/missing_data.hpp"
+
+#include <algorithm>
+
+namespace sensorflow::runtime {
+
+namespace {
+
+constexpr const char* parameter_name = "on_missing";
+
+std::string samples_text(std::uint64_t n) {
+    return std::to_string(n) + (n == 1 ? " sample" : " samples");
+}
+
+std::string point_text(const StreamPoint& p) {
+    return "sample " + std::to_string(p.index) + " (t = " + detail::format_real(p.time_s) + " s)";
+}
+
+} // namespace
+
+void add_missing_data_parameter(BlockSpec& spec) {
+    if (spec.kind() == BlockKind::source || spec.find_param(parameter_name)) return;
+    const std::string declared = missing_policy_name(spec.missing.policy);
+    std::vector<std::string> choices{declared};
+    for (const char* runtime_policy : {"hold", "fail"})
+        if (declared != runtime_policy) choices.emplace_back(runtime_policy);
+    spec.params.push_back(
+        ParamSpec::string(parameter_name,
+                          "what to do with missing (NaN) input samples: the block's own policy (" +
+                              declared +
+                              "), \"hold\" (the runtime replaces each by the last valid sample "
+                              "before the block sees it) or \"fail\" (the first one stops the "
+                              "run, with its place)")
+            .default_to(declared)
+            .one_of(std::move(choices)));
+}
+
+MissingPolicy chosen_missing_policy(const BlockSpec& spec, const Parameters& params) {
+    if (!params.has(parameter_name)) return spec.missing.policy;
+    return parse_missing_policy(params.string(parameter_name)).value_or(spec.missing.policy);
+}
+
+std::string missing_policy_text(const BlockSpec& spec, MissingPolicy chosen) {
+    if (chosen == spec.missing.policy)
+        return spec.missing.doc.empty()
+                   ? std::string("the block does not declare what it does with missing samples")
+                   : spec.missing.doc;
+    if (chosen == MissingPolicy::hold)
+        return "each missing input sample was replaced by the last valid one before it (the "
+               "block's own policy, " +
+               std::string(missing_policy_name(spec.missing.policy)) +
+               ", applies to missing samples before the first valid one)";
+    if (chosen == MissingPolicy::fail) return "a missing input sample stops the run";
+    return missing_policy_name(chosen);
+}
+
+GapTracker::GapTracker(const StreamInfo& info)
+    : start_time_s_(info.start_time_s)
+    , rate_hz_(info.sample_rate_hz > 0 ? info.sample_rate_hz : 1.0)
+    , timed_(!info.is_uniform()) {}
+
+double GapTracker::time_of(std::span<const double> time, std::size_t i, std::uint64_t index) const {
+    return time.empty() ? start_time_s_ + static_cast<double>(index) / rate_hz_ : time[i];
+}
+
+void GapTracker::scan(std::span<const double> data, std::span<const double> time,
+                      std::uint64_t first) {
+    // The common case, no missing sample, costs one vectorized pass.
+    std::size_t nan_count = 0;
+    for (double v : data) nan_count += v != v;
+    if (nan_count > 0 || run_ > 0) scan_values(data, time, first);
+    if (timed_ && !time.empty()) scan_times(time, first);
+}
+
+void GapTracker::scan_values(std::span<const double> data, std::span<const double> time,
+                             std::uint64_t first) {
+    for (std::size_t i = 0; i < data.size(); ++i) {
+        if (is_missing(data[i])) {
+            if (run_ == 0) {
+                run_start_ = {first + i, time_of(time, i, first + i)};
+                if (missing_ == 0) first_ = run_start_;
+            }
+            ++run_;
+            ++missing_;
+        } else if (run_ > 0) {
+            finish();
+        }
+    }
+}
+
+void GapTracker::scan_times(std::span<const double> time, std::uint64_t first) {
+    const double limit = 2.0 / rate_hz_;
+    for (std::size_t i = 0; i < time.size(); ++i) {
+        if (have_last_time_) {
+            const double step = time[i] - last_time_;
+            if (step > limit) {
+                ++time_gaps_;
+                if (step > longest_time_gap_) {
+                    longest_time_gap_ = step;
+                    longest_time_gap_start_ = {first + i - 1, last_time_};
+                }
+            }
+        }
+        last_time_ = time[i];
+        have_last_time_ = true;
+    }
+}
+
+void GapTracker::finish() {
+    if (run_ == 0) return;
+    ++gaps_;
+    if (run_ > longest_) {
+        longest_ = run_;
+        longest_start_ = run_start_;
+    }
+    run_ = 0;
+}
+
+std::vector<Figure> MissingDataReport::figures() const {
+    const std::string prefix = port + ".";
+    std::vector<Figure> f{{prefix + "missing_samples", static_cast<double>(missing), ""},
+                          {prefix + "missing_gaps", static_cast<double>(gaps), ""},
+                          {prefix + "longest_gap_samples", static_cast<double>(longest), ""}};
+    if (time_gaps > 0) {
+        f.push_back({prefix + "time_gaps", static_cast<double>(time_gaps), ""});
+        f.push_back({prefix + "longest_time_gap_s", longest_time_gap_s, "s"});
+    }
+    return f;
+}
+
+std::vector<std::string> MissingDataReport::lines() const {
+    std::string head = block + " (" + type + ") input '" + port + "' from " + stream + ": ";
+    std::vector<std::string> out;
+    if (missing > 0) {
+        std::string line = head + samples_text(missing) + " missing in " + std::to_string(gaps) +
+                           (gaps == 1 ? " gap" : " gaps") + "; first at " + point_text(first);
+        if (gaps > 1)
+            line += ", longest " + samples_text(longest) + " at " + point_text(longest_at);
+        out.push_back(line);
+    }
+    if (time_gaps > 0)
+        out.push_back(head + std::to_string(time_gaps) +
+                      (time_gaps == 1 ? " time gap" : " time gaps") +
+                      " (timestamp steps over twice the nominal period), longest " +
+                      detail::format_real(longest_time_gap_s) + " s after " +
+                      point_text(longest_time_gap_at));
+    out.push_back("    " + policy + ": " + policy_text);
+    return out;
+}
+
+} // namespace sensorflow::runtime
