@@ -1,5 +1,6 @@
 #include "align.hpp"
 #include "integrate.hpp"
+#include "mask.hpp"
 #include "offset_estimate.hpp"
 #include "resample.hpp"
 #include "sampling_report.hpp"
@@ -8,4 +9,4 @@ using namespace sensorflow::timing;
 
 SENSORFLOW_PLUGIN("timing", sensorflow::block<SamplingReport>(), sensorflow::block<Resample>(),
                   sensorflow::block<Align>(), sensorflow::block<Integrate>(),
-                  sensorflow::block<OffsetEstimate>())
+                  sensorflow::block<OffsetEstimate>(), sensorflow::block<Mask>())
