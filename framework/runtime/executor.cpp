@@ -440,7 +440,7 @@ private:
         if (plan_.strict_missing && buf.gaps.missing() > before) {
             const StreamPoint at = buf.gaps.first_at();
             throw RunError("'" + stream_name(buf) + "' has a missing (NaN) sample at sample " +
-                           std::to_string(at.index) + " (t = " + detail::format_real(at.time_s) +
+                           std::to_string(at.index) + " (t = " + time_text(at.time_s) +
                            " s), and this run is strict about missing data (--strict or "
                            "graph.strict_missing)");
         }
@@ -468,7 +468,7 @@ private:
                              : time[first_missing];
             throw DataError("input '" + b.input_ports[port].name + "' (from '" + stream_name(buf) +
                             "'): sample " + std::to_string(first + first_missing) + " (t = " +
-                            detail::format_real(t) + " s) is missing, and on_missing = \"fail\"");
+                            time_text(t) + " s) is missing, and on_missing = \"fail\"");
         }
         SampleVector& filled = n.held_scratch[port];
         if (filled.size() < data.size()) filled.resize(std::max(data.size(), 2 * chunk_));
@@ -499,7 +499,11 @@ private:
                 if (n.input_edges[p] == none) continue;
                 const PortBuffer& buf = buffers_[edge_buffer_[n.input_edges[p]]];
                 const GapTracker& g = buf.gaps;
-                if (g.missing() == 0 && g.time_gaps() == 0) continue;
+                // Time gaps are the source's: blocks downstream carry the same timestamps, so
+                // they are reported once, at the blocks that read a source.
+                const bool from_source = plan_.blocks[buf.block].input_ports.empty();
+                const std::uint64_t time_gaps = from_source ? g.time_gaps() : 0;
+                if (g.missing() == 0 && time_gaps == 0) continue;
                 MissingDataReport r{b.name,
                                     b.spec().type,
                                     b.input_ports[p].name,
@@ -511,7 +515,7 @@ private:
                                     g.longest(),
                                     g.first_at(),
                                     g.longest_at(),
-                                    g.time_gaps(),
+                                    time_gaps,
                                     g.longest_time_gap_s(),
                                     g.longest_time_gap_at()};
                 BlockReport& report = report_of(b);

@@ -1,6 +1,7 @@
 #include "runtime/missing_data.hpp"
 
 #include <algorithm>
+#include <cstdio>
 
 namespace sensorflow::runtime {
 
@@ -13,10 +14,16 @@ std::string samples_text(std::uint64_t n) {
 }
 
 std::string point_text(const StreamPoint& p) {
-    return "sample " + std::to_string(p.index) + " (t = " + detail::format_real(p.time_s) + " s)";
+    return "sample " + std::to_string(p.index) + " (t = " + time_text(p.time_s) + " s)";
 }
 
 } // namespace
+
+std::string time_text(double t) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.10g", t);
+    return buf;
+}
 
 void add_missing_data_parameter(BlockSpec& spec) {
     if (spec.kind() == BlockKind::source || spec.find_param(parameter_name)) return;
@@ -139,11 +146,10 @@ std::vector<std::string> MissingDataReport::lines() const {
         out.push_back(line);
     }
     if (time_gaps > 0)
-        out.push_back(head + std::to_string(time_gaps) +
-                      (time_gaps == 1 ? " time gap" : " time gaps") +
-                      " (timestamp steps over twice the nominal period), longest " +
-                      detail::format_real(longest_time_gap_s) + " s after " +
-                      point_text(longest_time_gap_at));
+        out.push_back(
+            head + std::to_string(time_gaps) + (time_gaps == 1 ? " time gap" : " time gaps") +
+            " (timestamp steps over twice the nominal period), longest " +
+            time_text(longest_time_gap_s) + " s after " + point_text(longest_time_gap_at));
     out.push_back("    " + policy + ": " + policy_text);
     return out;
 }

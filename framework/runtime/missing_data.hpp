@@ -23,6 +23,10 @@ MissingPolicy chosen_missing_policy(const BlockSpec& spec, const Parameters& par
 /// declared policy, the runtime's for hold and fail.
 std::string missing_policy_text(const BlockSpec& spec, MissingPolicy chosen);
 
+/// A sample time in messages: ten significant digits, enough for any recording, without the
+/// last bits of binary rounding ("199.99", not "199.98999999999998").
+std::string time_text(double t);
+
 /// Where a gap starts: the sample's index in its stream and its time.
 struct StreamPoint {
     std::uint64_t index = 0;

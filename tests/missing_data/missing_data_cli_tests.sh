@@ -34,7 +34,7 @@ TOML
 "$sensorflow" run "$work/g.toml" --out "$work/out" -q 2> "$work/err" > "$work/stdout" ||
   fail "run with missing data failed"
 grep -q "missing data met by 2 block input(s):" "$work/err" || fail "no report: $(cat "$work/err")"
-grep -q "lp (exponential_smoothing) input 'in' from src.x: 3 samples missing in 2 gaps; first at sample 300 (t = 30.0 s), longest 2 samples at sample 300 (t = 30.0 s)" "$work/err" ||
+grep -q "lp (exponential_smoothing) input 'in' from src.x: 3 samples missing in 2 gaps; first at sample 300 (t = 30 s), longest 2 samples at sample 300 (t = 30 s)" "$work/err" ||
   fail "report lines: $(cat "$work/err")"
 grep -q "restart: output missing while the input is" "$work/err" || fail "policy not said"
 [[ ! -s "$work/stdout" ]] || fail "--quiet printed figures"
@@ -47,12 +47,25 @@ set +e
 code=$?
 set -e
 [[ $code == 1 ]] || fail "--strict exit code $code"
-grep -q "'src.x' has a missing (NaN) sample at sample 300 (t = 30.0 s)" "$work/err" ||
+grep -q "'src.x' has a missing (NaN) sample at sample 300 (t = 30 s)" "$work/err" ||
   fail "strict message: $(cat "$work/err")"
 [[ ! -e "$work/out/o.csv" ]] || fail "a strict failure left an output"
 
 "$sensorflow" describe butterworth | grep -q "^missing samples: restart: " || fail "describe"
 "$sensorflow" validate "$work/g.toml" | grep -q "missing samples: restart" || fail "plan"
+
+# batch: the figures reach the summary; --strict fails the run, exit 1.
+"$sensorflow" batch "$work/g.toml" --inputs "$work/data.csv" --bind src.path --out "$work/batch" -q \
+  > /dev/null 2>&1 || fail "batch failed"
+head -1 "$work/batch/summary.csv" | grep -q "lp.in.missing_samples" ||
+  fail "summary columns: $(head -1 "$work/batch/summary.csv")"
+set +e
+"$sensorflow" batch "$work/g.toml" --inputs "$work/data.csv" --bind src.path --out "$work/strict" \
+  -q --strict > /dev/null 2>&1
+code=$?
+set -e
+[[ $code == 1 ]] || fail "batch --strict exit code $code"
+grep -q "strict" "$work/strict/summary.csv" || fail "batch --strict: no reason in the summary"
 
 # inspect reports time faults with their lines.
 {

@@ -113,8 +113,8 @@ TEST_CASE("the run reports what each block input met, the same for every chunk s
         std::string lines;
         for (const auto& r : o.result.missing)
             for (const auto& l : r.lines()) lines += l + "\n";
-        CHECK(lines.find("110 samples missing in 5 gaps; first at sample 0 (t = 0.0 s), longest "
-                         "100 samples at sample 3000 (t = 30.0 s)") != std::string::npos);
+        CHECK(lines.find("110 samples missing in 5 gaps; first at sample 0 (t = 0 s), longest "
+                         "100 samples at sample 3000 (t = 30 s)") != std::string::npos);
         if (reference.empty()) reference = lines;
         CHECK(lines == reference);
         // propagate: the output is missing exactly where the input is.
@@ -143,7 +143,7 @@ TEST_CASE("on_missing = hold and fail, applied by the runtime; invalid choices")
         CHECK(held.result.missing[0].policy_text.find("last valid") != std::string::npos);
     }
     const auto failed = run_graph(gain_graph, {"g.on_missing=fail"}, 0, false, dir);
-    CHECK(failed.error.find("input 'in' (from 'src.x'): sample 0 (t = 0.0 s) is missing") !=
+    CHECK(failed.error.find("input 'in' (from 'src.x'): sample 0 (t = 0 s) is missing") !=
           std::string::npos);
     CHECK_FALSE(std::filesystem::exists(dir / "o.csv.partial"));
     const auto bad = run_graph(gain_graph, {"g.on_missing=hodl"}, 0, true, dir);

@@ -176,3 +176,26 @@ TEST_CASE("a real MPU6050 recording with 30 s taken out: filters recover, Allan 
         CHECK(a[k][2] == doctest::Approx(b[k][2]).epsilon(0.05));
     }
 }
+
+TEST_CASE("graphs/real/static-gap.toml runs and reports the gap at every block") {
+    const fs::path graph = fs::path(SENSORFLOW_SOURCE_DIR) / "graphs" / "real" / "static-gap.toml";
+    std::string reference;
+    for (std::size_t chunk : {7u, 4096u}) {
+        CAPTURE(chunk);
+        const auto o = run_file(graph, temp_folder(), {}, chunk);
+        REQUIRE_MESSAGE((o.valid && o.error.empty()), (o.error + o.diagnostics.format()));
+        const double missing = figure(o.result, "lp", "in.missing_samples");
+        CHECK(missing == doctest::Approx(3000).epsilon(0.01)); // 30 s at 100 Hz
+        CHECK(figure(o.result, "kf", "predicted_only_samples") == missing);
+        CHECK(figure(o.result, "allan", "missing_samples") == missing);
+        CHECK(figure(o.result, "rate", "nan_count") == 0);
+        // The gyro z offset of data/mpu6050/README.md (1.12211 deg/s) through the gap.
+        CHECK(figure(o.result, "rate", "mean") == doctest::Approx(1.1221).epsilon(2e-3));
+        std::string lines;
+        for (const auto& r : o.result.missing)
+            for (const auto& l : r.lines()) lines += l + "\n";
+        CHECK(o.result.missing.size() == 5);
+        if (reference.empty()) reference = lines;
+        CHECK(lines == reference);
+    }
+}
