@@ -15,26 +15,6 @@ namespace {
 
 const fs::path here = fs::path(SENSORFLOW_SOURCE_DIR) / "tests" / "missing_data";
 
-GraphOutcome run_file(const fs::path& graph, const fs::path& out,
-                      const std::vector<std::string>& sets = {}, std::size_t chunk = 0) {
-    runtime::GraphRequest request;
-    request.graph = graph;
-    request.options.overrides = sets;
-    if (chunk) request.options.chunk_size = chunk;
-    request.options.output_dir = out;
-    GraphOutcome outcome;
-    try {
-        runtime::Plan plan = runtime::prepare_graph(request, built_plugins());
-        outcome.valid = true;
-        outcome.result = runtime::execute(plan);
-    } catch (const runtime::GraphError& e) {
-        outcome.diagnostics = e.diagnostics();
-    } catch (const std::exception& e) {
-        outcome.error = e.what();
-    }
-    return outcome;
-}
-
 double mean_between(const std::vector<double>& v, const std::vector<double>& t, double from,
                     double to) {
     double sum = 0;
@@ -63,8 +43,8 @@ TEST_CASE("barometer: 8 empty cells no longer hide a +0.6 hPa step") {
     const std::size_t gaps[] = {15702, 15703, 30000, 45001, 60000, 79000, 100000, 110000};
     for (std::size_t g : gaps) p[g] = std::nan("");
     write_columns(dir / "barometer.csv", {"pressure_hpa", "temperature_degc"}, {p, temp});
-    const auto o =
-        run_file(here / "barometer.toml", dir, {"src.path=" + (dir / "barometer.csv").string()});
+    const auto o = run_graph_file(here / "barometer.toml", dir,
+                                  {"src.path=" + (dir / "barometer.csv").string()});
     REQUIRE_MESSAGE((o.valid && o.error.empty()), (o.error + o.diagnostics.format()));
     const auto estimate = read_column(dir / "pressure.csv", "pressure");
     const auto time = read_column(dir / "pressure.csv", "time_s");
@@ -89,10 +69,10 @@ TEST_CASE("barometer: 8 empty cells no longer hide a +0.6 hPa step") {
 
 TEST_CASE("gyro chain: after a 30 s dropout the corrected rate is the gap-free one's") {
     const auto gap_dir = temp_folder(), ref_dir = temp_folder();
-    const auto gap = run_file(here / "gyro_dropout.toml", gap_dir);
+    const auto gap = run_graph_file(here / "gyro_dropout.toml", gap_dir);
     REQUIRE_MESSAGE((gap.valid && gap.error.empty()), (gap.error + gap.diagnostics.format()));
-    const auto ref =
-        run_file(here / "gyro_dropout.toml", ref_dir, {"dropout.intervals_s=[[500.0, 501.0]]"});
+    const auto ref = run_graph_file(here / "gyro_dropout.toml", ref_dir,
+                                    {"dropout.intervals_s=[[500.0, 501.0]]"});
     REQUIRE_MESSAGE((ref.valid && ref.error.empty()), (ref.error + ref.diagnostics.format()));
     CHECK(figure(gap.result, "dropout", "masked_samples") == 3000);
     CHECK(figure(gap.result, "ekf", "predicted_only_samples") == 3000);
@@ -182,7 +162,7 @@ TEST_CASE("graphs/real/static-gap.toml runs and reports the gap at every block")
     std::string reference;
     for (std::size_t chunk : {7u, 4096u}) {
         CAPTURE(chunk);
-        const auto o = run_file(graph, temp_folder(), {}, chunk);
+        const auto o = run_graph_file(graph, temp_folder(), {}, chunk);
         REQUIRE_MESSAGE((o.valid && o.error.empty()), (o.error + o.diagnostics.format()));
         const double missing = figure(o.result, "lp", "in.missing_samples");
         CHECK(missing == doctest::Approx(3000).epsilon(0.01)); // 30 s at 100 Hz

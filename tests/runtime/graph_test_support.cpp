@@ -48,6 +48,22 @@ fs::path write_file(const fs::path& path, const std::string& text) {
     return path;
 }
 
+namespace {
+GraphOutcome run_request(const runtime::GraphRequest& request) {
+    GraphOutcome outcome;
+    try {
+        runtime::Plan plan = runtime::prepare_graph(request, built_plugins());
+        outcome.valid = true;
+        if (!request.options.dry_run) outcome.result = runtime::execute(plan);
+    } catch (const runtime::GraphError& e) {
+        outcome.diagnostics = e.diagnostics();
+    } catch (const std::exception& e) {
+        outcome.error = e.what();
+    }
+    return outcome;
+}
+} // namespace
+
 GraphOutcome run_graph(const std::string& toml, const std::vector<std::string>& overrides,
                        std::size_t chunk_size, bool dry_run, const fs::path& folder) {
     const fs::path dir = folder.empty() ? temp_folder() : folder;
@@ -57,17 +73,17 @@ GraphOutcome run_graph(const std::string& toml, const std::vector<std::string>& 
     if (chunk_size) request.options.chunk_size = chunk_size;
     request.options.output_dir = dir;
     request.options.dry_run = dry_run;
-    GraphOutcome outcome;
-    try {
-        runtime::Plan plan = runtime::prepare_graph(request, built_plugins());
-        outcome.valid = true;
-        if (!dry_run) outcome.result = runtime::execute(plan);
-    } catch (const runtime::GraphError& e) {
-        outcome.diagnostics = e.diagnostics();
-    } catch (const std::exception& e) {
-        outcome.error = e.what();
-    }
-    return outcome;
+    return run_request(request);
+}
+
+GraphOutcome run_graph_file(const fs::path& graph, const fs::path& out,
+                            const std::vector<std::string>& overrides, std::size_t chunk_size) {
+    runtime::GraphRequest request;
+    request.graph = graph;
+    request.options.overrides = overrides;
+    if (chunk_size) request.options.chunk_size = chunk_size;
+    request.options.output_dir = out;
+    return run_request(request);
 }
 
 runtime::Diagnostics graph_errors(const std::string& toml,

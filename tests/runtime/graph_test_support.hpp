@@ -29,6 +29,12 @@ GraphOutcome run_graph(const std::string& toml, const std::vector<std::string>& 
                        std::size_t chunk_size = 0, bool dry_run = false,
                        const std::filesystem::path& folder = {});
 
+/// Validates and runs a graph file, outputs under `out`, with --set overrides and a chunk size
+/// (0: the graph's).
+GraphOutcome run_graph_file(const std::filesystem::path& graph, const std::filesystem::path& out,
+                            const std::vector<std::string>& overrides = {},
+                            std::size_t chunk_size = 0);
+
 /// The diagnostics of a graph that must be invalid.
 runtime::Diagnostics graph_errors(const std::string& toml,
                                   const std::vector<std::string>& overrides = {});

@@ -16,26 +16,6 @@ namespace {
 const fs::path real_graphs = fs::path(SENSORFLOW_SOURCE_DIR) / "graphs" / "real";
 const fs::path real_data = fs::path(SENSORFLOW_SOURCE_DIR) / "data" / "mpu6050";
 
-GraphOutcome run_file(const fs::path& graph, const fs::path& out,
-                      const std::vector<std::string>& sets = {}, std::size_t chunk = 0) {
-    runtime::GraphRequest request;
-    request.graph = graph;
-    request.options.overrides = sets;
-    if (chunk) request.options.chunk_size = chunk;
-    request.options.output_dir = out;
-    GraphOutcome outcome;
-    try {
-        runtime::Plan plan = runtime::prepare_graph(request, built_plugins());
-        outcome.valid = true;
-        outcome.result = runtime::execute(plan);
-    } catch (const runtime::GraphError& e) {
-        outcome.diagnostics = e.diagnostics();
-    } catch (const std::exception& e) {
-        outcome.error = e.what();
-    }
-    return outcome;
-}
-
 std::string all_figures(const runtime::RunResult& r) {
     std::string text;
     char buf[64];
@@ -54,7 +34,7 @@ TEST_CASE("static-10min: sampling report, offsets and noise, offset fragment") {
     for (std::size_t chunk : {4096u, 7u, 1u}) {
         CAPTURE(chunk);
         const fs::path out = temp_folder();
-        const auto o = run_file(real_graphs / "static-10min.toml", out, {}, chunk);
+        const auto o = run_graph_file(real_graphs / "static-10min.toml", out, {}, chunk);
         REQUIRE_MESSAGE((o.valid && o.error.empty()), (o.error + o.diagnostics.format()));
         const auto& r = o.result;
         const std::string figures = all_figures(r);
@@ -89,7 +69,7 @@ TEST_CASE("static-10min: sampling report, offsets and noise, offset fragment") {
 
 TEST_CASE("rotate-2x360-ccw-z: the integrated angle after offset removal is 720 deg within 3%") {
     const fs::path out = temp_folder();
-    const auto s = run_file(real_graphs / "static-10min.toml", out);
+    const auto s = run_graph_file(real_graphs / "static-10min.toml", out);
     REQUIRE_MESSAGE((s.valid && s.error.empty()), (s.error + s.diagnostics.format()));
     const double c = figure(s.result, "z_offset", "correction");
     char set[64];
@@ -97,7 +77,7 @@ TEST_CASE("rotate-2x360-ccw-z: the integrated angle after offset removal is 720 
     std::string reference;
     for (std::size_t chunk : {4096u, 7u, 1u}) {
         CAPTURE(chunk);
-        const auto o = run_file(real_graphs / "rotate-2x360-ccw-z.toml", out, {set}, chunk);
+        const auto o = run_graph_file(real_graphs / "rotate-2x360-ccw-z.toml", out, {set}, chunk);
         REQUIRE_MESSAGE((o.valid && o.error.empty()), (o.error + o.diagnostics.format()));
         const auto& r = o.result;
         const std::string figures = all_figures(r);
@@ -116,7 +96,7 @@ TEST_CASE("rotate-2x360-ccw-z: the integrated angle after offset removal is 720 
               doctest::Approx(2.2e-3).epsilon(0.01).scale(0));
     }
     // Without the offset removed, the angle is the raw ~734 deg of the README.
-    const auto raw = run_file(real_graphs / "rotate-2x360-ccw-z.toml", out, {"unbias.c=0"});
+    const auto raw = run_graph_file(real_graphs / "rotate-2x360-ccw-z.toml", out, {"unbias.c=0"});
     REQUIRE(raw.error.empty());
     CHECK(figure(raw.result, "angle", "final_value") == doctest::Approx(733.1).epsilon(1e-3));
 }
@@ -128,7 +108,7 @@ TEST_CASE("rotate-resampled: a uniform 500 Hz grid gives the same angle; bad gap
     std::string reference;
     for (std::size_t chunk : {4096u, 7u, 1u}) {
         CAPTURE(chunk);
-        const auto o = run_file(graph, out, {set}, chunk);
+        const auto o = run_graph_file(graph, out, {set}, chunk);
         REQUIRE_MESSAGE((o.valid && o.error.empty()), (o.error + o.diagnostics.format()));
         const std::string figures = all_figures(o.result);
         if (reference.empty()) reference = figures;
@@ -141,13 +121,13 @@ TEST_CASE("rotate-resampled: a uniform 500 Hz grid gives the same angle; bad gap
         CHECK(figure(o.result, "uniform", "gap_nan_samples") == 0);
     }
     // Gaps over 50 ms become missing samples (never invented data); the integral bridges them.
-    const auto strict = run_file(graph, out, {set, "uniform.max_gap_s=0.05"});
+    const auto strict = run_graph_file(graph, out, {set, "uniform.max_gap_s=0.05"});
     REQUIRE(strict.valid);
     CHECK(figure(strict.result, "uniform", "gap_nan_samples") > 2000);
     CHECK(figure(strict.result, "angle", "bridged_gaps") > 0);
     CHECK(std::fabs(figure(strict.result, "angle", "final_value") - 720.0) < 0.03 * 720.0);
     for (const char* bad : {"uniform.max_gap_s=0", "uniform.max_gap_s=-1"}) {
-        const auto o = run_file(graph, out, {set, bad});
+        const auto o = run_graph_file(graph, out, {set, bad});
         CHECK_FALSE(o.valid);
         CHECK(o.diagnostics.format().find("uniform.max_gap_s") != std::string::npos);
     }
@@ -182,17 +162,19 @@ TEST_CASE("real graphs: bad input files stop with the place, and write nothing")
     const fs::path late = write_variant("text_time_late.csv", 2000, text_row(2000));
 
     const fs::path out = temp_folder();
-    const auto b = run_file(real_graphs / "static-10min.toml", out, {"src.path=" + back.string()});
+    const auto b =
+        run_graph_file(real_graphs / "static-10min.toml", out, {"src.path=" + back.string()});
     CHECK(b.error.find("backwards.csv:1001: column 'time_s': time ") != std::string::npos);
     CHECK(b.error.find("goes back from the previous row's") != std::string::npos);
     CHECK_FALSE(fs::exists(out / "static_offset.toml"));
-    const auto te =
-        run_file(real_graphs / "rotate-2x360-ccw-z.toml", out, {"src.path=" + early.string()});
+    const auto te = run_graph_file(real_graphs / "rotate-2x360-ccw-z.toml", out,
+                                   {"src.path=" + early.string()});
     CHECK_FALSE(te.valid);
     CHECK(te.diagnostics.format().find(
               "text_time_early.csv:1001: column 1 (time_s): not a number: '12.3O'") !=
           std::string::npos);
-    const auto tl = run_file(real_graphs / "static-10min.toml", out, {"src.path=" + late.string()});
+    const auto tl =
+        run_graph_file(real_graphs / "static-10min.toml", out, {"src.path=" + late.string()});
     CHECK(tl.valid);
     CHECK(tl.error.find("text_time_late.csv:2001: column 1 (time_s): not a number: '12.3O'") !=
           std::string::npos);

@@ -157,30 +157,37 @@ private:
                 acc.hadamard += sum;
                 acc.hadamard_terms += last - h_from + 1;
             }
-            if (modified_) {
-                // Allan term d_i starts at phase index i = k - 2m. Window j covers d_j..d_{j+m-1}.
-                Window w = windows_[s];
-                double sum = 0.0;
-                std::uint64_t terms = 0;
-                for (std::uint64_t j = from; j <= last; ++j) {
-                    const std::uint64_t i = j - 2 * m;
-                    const double d = diff(j, j - m) - diff(j - m, j - 2 * m);
-                    if (i < m) {
-                        w.add(d);
-                    } else {
-                        const double old = diff(j - m, j - 2 * m) - diff(j - 2 * m, j - 3 * m);
-                        w.add(d - old);
-                    }
-                    if (i + 1 >= m) {
-                        sum += w.sum * w.sum;
-                        ++terms;
-                    }
-                }
-                windows_[s] = w;
-                acc.modified += sum;
-                acc.modified_terms += terms;
+            if (modified_) slide_modified(s, from, last, diff, [](std::uint64_t) { return true; });
+        }
+    }
+
+    // Modified Allan: the window of the last m Allan terms slid over phase points from..last;
+    // a window ending at j is summed when `counted(j)`.
+    template <class Diff, class Counted>
+    void slide_modified(std::size_t s, std::uint64_t from, std::uint64_t last, Diff diff,
+                        Counted counted) {
+        // Allan term d_i starts at phase index i = k - 2m. Window j covers d_j..d_{j+m-1}.
+        const std::uint64_t m = sizes_[s];
+        Window w = windows_[s];
+        double sum = 0.0;
+        std::uint64_t terms = 0;
+        for (std::uint64_t j = from; j <= last; ++j) {
+            const std::uint64_t i = j - 2 * m;
+            const double d = diff(j, j - m) - diff(j - m, j - 2 * m);
+            if (i < m) {
+                w.add(d);
+            } else {
+                const double old = diff(j - m, j - 2 * m) - diff(j - 2 * m, j - 3 * m);
+                w.add(d - old);
+            }
+            if (i + 1 >= m && counted(j)) {
+                sum += w.sum * w.sum;
+                ++terms;
             }
         }
+        windows_[s] = w;
+        sums_[s].modified += sum;
+        sums_[s].modified_terms += terms;
     }
 
     // The same sums, term by term, leaving out every term whose span holds a missing sample.
@@ -215,24 +222,9 @@ private:
                     acc.hadamard += d * d;
                     ++acc.hadamard_terms;
                 }
-            if (modified_) {
-                Window w = windows_[s];
-                for (std::uint64_t j = from; j <= last; ++j) {
-                    const std::uint64_t i = j - 2 * m;
-                    const double d = diff(j, j - m) - diff(j - m, j - 2 * m);
-                    if (i < m) {
-                        w.add(d);
-                    } else {
-                        const double old = diff(j - m, j - 2 * m) - diff(j - 2 * m, j - 3 * m);
-                        w.add(d - old);
-                    }
-                    if (i + 1 >= m && complete(j, j + 1 - 3 * m)) {
-                        acc.modified += w.sum * w.sum;
-                        ++acc.modified_terms;
-                    }
-                }
-                windows_[s] = w;
-            }
+            if (modified_)
+                slide_modified(s, from, last, diff,
+                               [&](std::uint64_t j) { return complete(j, j + 1 - 3 * m); });
         }
     }
 
