@@ -61,6 +61,14 @@ void KalmanBlock::start(StartContext& ctx) {
     irregular_ = !in.is_uniform();
     model_.validate(1.0 / rate_);
     smoother_mode_ = p.string("mode") == "smoother";
+    // On timestamps, a component stated per step grows by one step across a time gap of any
+    // length: said at the end of a run that met such a gap.
+    if (irregular_)
+        for (std::size_t i = 0; i < model_.component_count(); ++i) {
+            const est::Component& c = model_.component(i);
+            if (c.state_size() > 0 && !c.depends_on_dt() && c.type() != "random_constant")
+                per_step_components_ += (per_step_components_.empty() ? "" : ", ") + c.name();
+        }
 
     const Value& names = p.value("outputs");
     for (const Value& v : names.as_array()) {
@@ -123,7 +131,16 @@ void KalmanBlock::start(StartContext& ctx) {
     model_.signal_matrix(t0_, hs_);
 }
 
+void KalmanBlock::track_time_steps(std::span<const double> times) {
+    for (double t : times) {
+        if (have_time_) longest_step_ = std::max(longest_step_, t - last_time_);
+        last_time_ = t;
+        have_time_ = true;
+    }
+}
+
 void KalmanBlock::gather(const ProcessContext& ctx, std::size_t count) {
+    if (!per_step_components_.empty()) track_time_steps(ctx.in_time(0).first(count));
     for (std::size_t k = 0; k < count; ++k) {
         bool observed = false;
         for (std::size_t c = 0; c < m_; ++c) {
@@ -287,6 +304,13 @@ void KalmanBlock::emit(ProcessContext& ctx, std::size_t count, std::size_t out_o
 
 void KalmanBlock::finish(FinishContext& ctx) {
     predictions_.report(ctx, name_);
+    if (!per_step_components_.empty() && longest_step_ > 2.0 / rate_) {
+        ctx.report("longest_time_step_s", longest_step_, "s");
+        ctx.print(name_ + ": the longest time step is " + detail::format_real(longest_step_) +
+                  " s, but " + per_step_components_ +
+                  " are stated per step: across it their uncertainty grew by one step only "
+                  "(state them per second, with q or tau_s, for a filter that follows time)");
+    }
     if (!filter_) return;
     const est::FilterTotals totals = filter_->totals();
     if (totals.observed_samples == 0) return;

@@ -26,6 +26,7 @@ public:
 
 private:
     void gather(const ProcessContext& ctx, std::size_t count);
+    void track_time_steps(std::span<const double> times);
     void emit(ProcessContext& ctx, std::size_t count, std::size_t out_offset,
               std::uint64_t first_index, std::span<const double> times);
     bool wants(OutputRequest::Kind kind, bool std_dev) const;
@@ -52,6 +53,9 @@ private:
     std::uint64_t drained_ = 0;
     bool smoothed_ = false;
     PredictionCount predictions_;
+    std::string per_step_components_; // names, on irregular streams
+    double longest_step_ = 0.0, last_time_ = 0.0;
+    bool have_time_ = false;
     std::string name_;
 };
 

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <random>
 
 using namespace sensorflow;
 using namespace sensorflow::testing;
@@ -220,4 +221,63 @@ order = 1
     CHECK(figure(o.result, "g", "offset_1") == doctest::Approx(0.03).epsilon(1e-3));
     CHECK(figure(o.result, "g", "offset_1") ==
           doctest::Approx(figure(o.result, "r", "offset_1")).epsilon(1e-3));
+}
+
+TEST_CASE("kalman on timestamps across a 30 s time gap: discretized for it, then back") {
+    // An irregular stream whose logger stopped for 30 s: no missing value, but a long time step.
+    // The filter discretizes its model for that step, so its uncertainty grows by the random
+    // walk over 30 s, not over one nominal period, and comes back after a few updates.
+    std::vector<double> t, x;
+    std::mt19937_64 rng(2);
+    std::normal_distribution<double> noise(0.0, 0.05);
+    for (int i = 0; i < 4000; ++i) {
+        t.push_back(i < 2000 ? i * 0.01 : i * 0.01 + 30.0);
+        x.push_back(1.0 + noise(rng));
+    }
+    const auto dir = temp_folder();
+    write_columns(dir / "data.csv", {"t", "x"}, {t, x});
+    const char* graph = R"([graph]
+connections = ["src.x -> kf", "kf.signal -> out.s", "kf.signal_std -> out.sd"]
+[blocks.src]
+type = "csv_source"
+path = "data.csv"
+columns = ["x"]
+time_column = "t"
+[blocks.kf]
+type = "kalman"
+outputs = ["signal", "signal_std"]
+model = { signal = [{ type = "random_walk", name = "level", q = 1e-4 }], noise = [{ type = "white", variance = 2.5e-3 }] }
+[blocks.out]
+type = "csv_sink"
+path = "o.csv"
+columns = ["s", "sd"]
+)";
+    const auto o = run_graph(graph, {}, 0, false, dir);
+    REQUIRE_MESSAGE((o.valid && o.error.empty()), (o.error + o.diagnostics.format()));
+    const auto sd = read_column(dir / "o.csv", "sd");
+    const auto s = read_column(dir / "o.csv", "s");
+    CHECK(missing_positions(s).empty());
+    // Before the gap the std is at its steady state; the 30 s step adds q 30 s = 3e-3 of
+    // random-walk variance, which the first update then pulls down towards R = 2.5e-3.
+    const double steady = sd[1999];
+    CHECK(sd[2000] > 3 * steady);
+    CHECK(sd[2000] < std::sqrt(2.5e-3));
+    CHECK(sd[3999] == doctest::Approx(steady).epsilon(0.05));
+    CHECK(std::abs(s[3999] - 1.0) < 0.02);
+    CHECK(o.result.missing.size() == 1);
+    CHECK(o.result.missing[0].time_gaps == 1);
+    CHECK(o.result.missing[0].longest_time_gap_s == doctest::Approx(30.01));
+    CHECK(std::isnan(figure(o.result, "kf", "longest_time_step_s")));
+
+    // Stated per step, the walk ignores the 30 s: the run says so.
+    std::string per_step_graph = graph;
+    per_step_graph.replace(per_step_graph.find("q = 1e-4"), 8, "variance_per_step = 1e-6");
+    const auto per_step = run_graph(per_step_graph, {}, 0, false, dir);
+    REQUIRE_MESSAGE(per_step.error.empty(), (per_step.error + per_step.diagnostics.format()));
+    CHECK(figure(per_step.result, "kf", "longest_time_step_s") == doctest::Approx(30.01));
+    std::string printed;
+    for (const auto& r : per_step.result.reports)
+        for (const auto& l : r.lines) printed += l + "\n";
+    CHECK(printed.find("level are stated per step: across it their uncertainty grew by one step "
+                       "only") != std::string::npos);
 }
