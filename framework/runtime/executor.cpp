@@ -4,6 +4,7 @@
 #include "runtime/missing_data.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cstring>
 #include <limits>
 
@@ -12,6 +13,20 @@ namespace sensorflow::runtime {
 namespace {
 
 constexpr std::size_t none = std::numeric_limits<std::size_t>::max();
+
+// Debug and sanitizer builds fill output spans with a NaN no arithmetic makes (a signalling NaN
+// with a payload) before a block runs, and check that every sample it says it produced was
+// written: an unfilled output would otherwise pass uninitialized memory on to the sinks.
+#ifndef NDEBUG
+constexpr bool check_unwritten_outputs = true;
+#else
+constexpr bool check_unwritten_outputs = false;
+#endif
+constexpr std::uint64_t unwritten_bits = 0x7ff4'dead'beef'0001ULL;
+
+bool unwritten(double v) {
+    return std::bit_cast<std::uint64_t>(v) == unwritten_bits;
+}
 
 // Allocates without zero-filling: a buffer's samples are always written before they are read,
 // and untouched pages then cost no page fault (a linear chain only ever uses the first chunk
@@ -212,6 +227,8 @@ private:
                                          : std::span<double>();
             ContextAccess::set_output(n.ctx, p, data, time, buf.end_position(),
                                       variable ? 0 : count);
+            if constexpr (check_unwritten_outputs)
+                std::fill(data.begin(), data.end(), std::bit_cast<double>(unwritten_bits));
         }
     }
 
@@ -222,6 +239,13 @@ private:
                 throw Error("produced " + std::to_string(count) + " samples into room for " +
                             std::to_string(capacity) + " (plugin error)");
             PortBuffer& buf = buffers_[n.outputs[p]];
+            if constexpr (check_unwritten_outputs)
+                for (std::size_t i = 0; i < count; ++i)
+                    if (unwritten(buf.data[buf.size + i]))
+                        throw Error("output '" + n.planned->output_ports[p].name + "' sample " +
+                                    std::to_string(buf.end_position() + i) +
+                                    " was never written, though the block produced " +
+                                    std::to_string(count) + " samples (plugin error)");
             track_missing(buf, count);
             buf.size += count;
             n.produced_total[p] += count;
@@ -467,8 +491,8 @@ private:
                                                             buf.info->sample_rate_hz
                              : time[first_missing];
             throw DataError("input '" + b.input_ports[port].name + "' (from '" + stream_name(buf) +
-                            "'): sample " + std::to_string(first + first_missing) + " (t = " +
-                            time_text(t) + " s) is missing, and on_missing = \"fail\"");
+                            "'): sample " + std::to_string(first + first_missing) +
+                            " (t = " + time_text(t) + " s) is missing, and on_missing = \"fail\"");
         }
         SampleVector& filled = n.held_scratch[port];
         if (filled.size() < data.size()) filled.resize(std::max(data.size(), 2 * chunk_));

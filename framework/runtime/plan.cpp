@@ -177,11 +177,15 @@ Plan build_plan(GraphDocument document, const PluginRegistry& registry,
         index_of[entry.name] = candidates.size();
         Candidate c{&entry, registry.find(entry.type), std::nullopt, {}, {}};
         if (!c.registered) {
-            if (!entry.type.empty())
-                out.error(entry.type_where, "unknown block type '" + entry.type + "'",
-                          suggestion(entry.type, types) + (nearest_name(entry.type, types).empty()
-                                                               ? " (see `sensorflow blocks`)"
-                                                               : ""));
+            if (entry.type.empty())
+                out.error(entry.type_where, "block '" + entry.name + "' has an empty type",
+                          "write its type, e.g. type = \"gain\" (`sensorflow blocks` lists them)");
+            else {
+                std::string hint = suggestion(entry.type, types);
+                if (nearest_name(entry.type, types).empty())
+                    hint += (hint.empty() ? "" : " ") + std::string("(see `sensorflow blocks`)");
+                out.error(entry.type_where, "unknown block type '" + entry.type + "'", hint);
+            }
         } else {
             c.params = check_parameters(entry, c.registered->spec, bases, out);
             if (c.params) {
@@ -429,6 +433,12 @@ Plan build_plan(GraphDocument document, const PluginRegistry& registry,
                 same_rate(s.sample_rate_hz, first_input->sample_rate_hz))
                 s.sample_rate_hz =
                     first_input->sample_rate_hz * b.rate.interpolation / b.rate.decimation;
+            // A fixed-ratio block makes ceil(n U / D) samples of n (spec.hpp, Production).
+            if (first_input && first_input->length && s.length == first_input->length &&
+                spec.production == Production::fixed_ratio &&
+                (b.rate.interpolation != 1 || b.rate.decimation != 1))
+                s.length = (*first_input->length * b.rate.interpolation + b.rate.decimation - 1) /
+                           b.rate.decimation;
             if (!(s.sample_rate_hz > 0) || !std::isfinite(s.sample_rate_hz)) {
                 out.error(b.where,
                           "'" + b.name + "' output '" + b.output_ports[p].name +

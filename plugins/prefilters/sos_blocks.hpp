@@ -337,6 +337,13 @@ protected:
     dsp::Sos design(const Parameters& p, double fs) override {
         centre_ = p.real("centre_hz");
         quality_ = p.real("quality");
+        // iirnotch's bandwidth w0 / Q (w0 = 2 f0 / fs) must stay below Nyquist: at or above it
+        // the design is degenerate or unstable.
+        if (!(quality_ > 2.0 * centre_ / fs))
+            p.fail("quality",
+                   "must be above 2 centre_hz / fs = " + number_text(2.0 * centre_ / fs) +
+                       " (the -3 dB bandwidth centre_hz / quality must stay below fs / 2)",
+                   "a notch is narrow: quality = 30 is usual");
         return designed(p, {{"f0_hz", "centre_hz"}},
                         [&] { return dsp::Sos{dsp::design_notch(centre_, quality_, fs)}; });
     }

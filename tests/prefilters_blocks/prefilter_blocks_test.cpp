@@ -236,6 +236,9 @@ TEST_CASE("bad designs are located at their parameter") {
                    "ripple_db");
     check_error_at("type = \"notch\"\ncentre_hz = 50.0\n", "centre_hz", "Nyquist");
     check_error_at("type = \"notch\"\ncentre_hz = 10.0\nquality = -1.0\n", "quality", "quality");
+    // At or below 2 f0 / fs the notch's bandwidth reaches Nyquist: degenerate or unstable.
+    check_error_at("type = \"notch\"\ncentre_hz = 10.0\nquality = 0.2\n", "quality",
+                   "must be above 2 centre_hz / fs = 0.2");
     check_error_at("type = \"fir_lowpass\"\ncutoff_hz = 50.0\n", "cutoff_hz", "cutoff");
     check_error_at("type = \"fir_lowpass\"\ncutoff_hz = 5.0\nwindow = \"kaiser\"\n", "window",
                    "kaiser_beta");

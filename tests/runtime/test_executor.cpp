@@ -191,3 +191,52 @@ columns = ["x"]
     }
     CHECK(files == 2); // graph.toml and bad.csv
 }
+
+TEST_CASE("a block that leaves part of its output unwritten is caught in debug builds") {
+    const auto o = run_graph(R"([graph]
+connections = ["s -> h -> n"]
+[blocks.s]
+type = "constant"
+value = 1.0
+samples = 100
+[blocks.h]
+type = "half_writer"
+[blocks.n]
+type = "null"
+)");
+#ifndef NDEBUG
+    CHECK(o.error.find("block 'h' (half_writer): output 'out' sample 50 was never written, "
+                       "though the block produced 100 samples (plugin error)") !=
+          std::string::npos);
+#else
+    CHECK(o.error.empty()); // release builds skip the check: it costs a pass per output
+#endif
+}
+
+TEST_CASE("the plan states the length of a decimated stream; an empty block type is an error") {
+    runtime::GraphRequest request;
+    request.graph = write_file(temp_folder() / "g.toml", R"([graph]
+connections = ["s -> d -> n"]
+[blocks.s]
+type = "constant"
+value = 1.0
+samples = 3000
+sample_rate_hz = 100.0
+[blocks.d]
+type = "keep_every"
+factor = 7
+[blocks.n]
+type = "null"
+)");
+    request.options.dry_run = true;
+    const runtime::Plan plan = runtime::prepare_graph(request, built_plugins());
+    REQUIRE(plan.blocks[1].name == "d");
+    CHECK(plan.blocks[1].outputs[0].length == std::optional<std::uint64_t>(429)); // ceil(3000 / 7)
+    const auto empty = graph_errors("[graph]\nconnections = [\"a -> b\"]\n[blocks.a]\ntype = "
+                                    "\"\"\n[blocks.b]\ntype = \"null\"\n");
+    CHECK(empty.format().find("block 'a' has an empty type") != std::string::npos);
+    CHECK(empty.format().find("hint: write its type") != std::string::npos);
+    const auto unknown = graph_errors("[graph]\nconnections = [\"a -> b\"]\n[blocks.a]\ntype = "
+                                      "\"zzzzzzzzzzzzz\"\n[blocks.b]\ntype = \"null\"\n");
+    CHECK(unknown.format().find("hint: (see `sensorflow blocks`)") != std::string::npos);
+}

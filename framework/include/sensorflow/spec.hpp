@@ -92,7 +92,11 @@ enum class BlockKind { source, transform, sink };
 
 /// How many samples a block writes per call.
 enum class Production {
-    /// outputs = inputs x interpolation / decimation, every call (the runtime sizes the spans)
+    /// outputs = inputs x interpolation / decimation, every call (the runtime sizes the spans).
+    /// Decimation keeps input samples 0, D, 2D, ... of the stream, so after n inputs in all the
+    /// stream has ceil(n U / D) outputs; a call that brings the total from c to c + n inputs
+    /// gets ceil((c + n) U / D) - ceil(c U / D) output samples and must write every one of them
+    /// (debug and sanitizer builds check it and stop the run naming the block).
     fixed_ratio,
     /// the block says how many it wrote (ProcessContext::produce): sources, whole-record blocks
     /// that emit after the end of input, blocks that drop samples

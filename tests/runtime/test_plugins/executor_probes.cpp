@@ -131,9 +131,23 @@ public:
     void process(ProcessContext&) override {}
 };
 
+/// A fixed-ratio block that writes only the first half of its output: debug builds must catch it.
+class HalfWriter final : public Block {
+public:
+    static BlockSpec spec() {
+        return BlockSpec("half_writer", "writes half of what it owes")
+            .input("in", "x")
+            .output("out", "half of x, then garbage");
+    }
+    void start(StartContext&) override {}
+    void process(ProcessContext& ctx) override {
+        for (std::size_t i = 0; i < ctx.in(0).size() / 2; ++i) ctx.out(0)[i] = ctx.in(0)[i];
+    }
+};
+
 } // namespace
 
 SENSORFLOW_PLUGIN("executor_probes", sensorflow::block<CelsiusSink>(),
                   sensorflow::block<KeepEvery>(), sensorflow::block<Repeat>(),
                   sensorflow::block<Reverse>(), sensorflow::block<Zip>(),
-                  sensorflow::block<Stuck>())
+                  sensorflow::block<Stuck>(), sensorflow::block<HalfWriter>())
