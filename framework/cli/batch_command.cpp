@@ -28,14 +28,15 @@ std::vector<fs::path> expand_inputs(const BatchOptions& o) {
         const int rc = ::glob(pattern.c_str(), 0, nullptr, &matches);
         if (rc == GLOB_NOMATCH) {
             globfree(&matches);
-            throw Error("--inputs '" + pattern + "' matches no file");
+            throw runtime::BatchUsageError("--inputs '" + pattern + "' matches no file");
         }
         for (std::size_t i = 0; i < matches.gl_pathc; ++i) inputs.emplace_back(matches.gl_pathv[i]);
         globfree(&matches);
     }
     if (!o.input_list.empty()) {
         std::ifstream list(o.input_list);
-        if (!list) throw Error("cannot read the input list '" + o.input_list + "'");
+        if (!list)
+            throw runtime::BatchUsageError("cannot read the input list '" + o.input_list + "'");
         const fs::path base = fs::path(o.input_list).parent_path();
         std::string line;
         while (std::getline(list, line)) {
@@ -60,9 +61,10 @@ std::string default_bind(const fs::path& graph, const runtime::PluginRegistry& r
     if (candidates.size() == 1) return candidates.front();
     std::string list;
     for (const auto& c : candidates) list += " " + c;
-    throw Error("say which parameter receives each input with --bind block.param" +
-                (candidates.empty() ? std::string(" (the graph has no input-file parameter)")
-                                    : " (candidates:" + list + ")"));
+    throw runtime::BatchUsageError(
+        "say which parameter receives each input with --bind block.param" +
+        (candidates.empty() ? std::string(" (the graph has no input-file parameter)")
+                            : " (candidates:" + list + ")"));
 }
 
 std::string duration_text(double s) {
@@ -210,6 +212,11 @@ int run_batch_command(const BatchOptions& o, runtime::PluginRegistry& registry,
     runtime::write_summary(request, items, results);
     if (!o.quiet) std::cout << runtime::summary_table(items, results);
     std::cout << "summary: " << (request.output_dir / "summary.csv").string() << "\n";
+    if (stop.load()) {
+        std::cerr << "interrupted; the runs not completed are marked in the summary (--resume "
+                     "redoes them)\n";
+        return 130;
+    }
     for (const auto& r : results)
         if (r.status != runtime::ItemStatus::done && r.status != runtime::ItemStatus::skipped)
             return 1;

@@ -1,6 +1,7 @@
 // `sensorflow batch`: one graph over many inputs and parameter grids, on a thread pool.
 #pragma once
 
+#include "runtime/batch.hpp"
 #include "runtime/plugin_registry.hpp"
 
 #include <CLI/CLI.hpp>
@@ -30,7 +31,8 @@ struct BatchOptions {
 
 CLI::App* add_batch_command(CLI::App& app, BatchOptions& options);
 
-/// Returns the process exit code: 0 when every run completed, 1 when any failed.
+/// Returns the process exit code: 0 when every run completed, 1 when any failed, 130 when
+/// interrupted. Throws runtime::BatchUsageError for a request that cannot work as written.
 int run_batch_command(const BatchOptions& options, runtime::PluginRegistry& registry,
                       const std::atomic<bool>& stop);
 

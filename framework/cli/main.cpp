@@ -225,6 +225,9 @@ int run_command(int argc, char** argv) {
         std::cerr << e.what();
         std::cerr << e.diagnostics().size() << " error(s); nothing was run\n";
         return invalid_graph;
+    } catch (const rt::BatchUsageError& e) {
+        std::cerr << "error: " << e.what() << "\n";
+        return usage_error;
     } catch (const rt::Interrupted&) {
         std::cerr << "interrupted; no partial output was kept\n";
         return interrupted;

@@ -109,10 +109,10 @@ const char* status_name(ItemStatus status) {
 Sweep parse_sweep(const std::string& text) {
     const std::size_t eq = text.find('=');
     if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
-        throw Error("--sweep '" + text + "': write block.param=v1,v2,...");
+        throw BatchUsageError("--sweep '" + text + "': write block.param=v1,v2,...");
     Sweep sweep{text.substr(0, eq), {}};
     if (sweep.parameter.find('.') == std::string::npos)
-        throw Error("--sweep '" + text + "': the parameter must be block.param");
+        throw BatchUsageError("--sweep '" + text + "': the parameter must be block.param");
     int depth = 0;
     bool quoted = false;
     std::string current;
@@ -129,7 +129,7 @@ Sweep parse_sweep(const std::string& text) {
     }
     sweep.values.push_back(current);
     for (const auto& v : sweep.values)
-        if (v.empty()) throw Error("--sweep '" + text + "': empty value");
+        if (v.empty()) throw BatchUsageError("--sweep '" + text + "': empty value");
     return sweep;
 }
 

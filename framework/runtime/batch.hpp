@@ -20,7 +20,15 @@ struct Sweep {
     std::vector<std::string> values; ///< TOML spellings
 };
 
-/// `block.param=v1,v2,v3` (commas inside brackets or quotes do not split).
+/// A batch request that cannot work as written (a bad --sweep, --inputs matching nothing, no
+/// --bind where one is needed): a command-line usage error, exit code 2.
+class BatchUsageError : public Error {
+public:
+    using Error::Error;
+};
+
+/// `block.param=v1,v2,v3` (commas inside brackets or quotes do not split). Throws
+/// BatchUsageError.
 Sweep parse_sweep(const std::string& text);
 
 struct BatchRequest {

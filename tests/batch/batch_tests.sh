@@ -95,9 +95,24 @@ echo "400000,0.5" >>in/big01.csv
 "$sf" batch graph.toml --inputs 'in/big*.csv' -j 2 --out killed --resume -q >/dev/null 2>&1 || fail "second resume failed"
 [[ $(grep -c ',resumed,' killed/summary.csv) -eq 11 ]] || fail "a changed input was not redone"
 
-# 5. Usage errors.
-"$sf" batch graph.toml --inputs 'nothing/*.csv' -q >/dev/null 2>&1; [[ $? -eq 1 ]] || fail "empty glob not an error"
-"$sf" batch graph.toml --inputs 'in/*.csv' --sweep k.k -q >/dev/null 2>&1; [[ $? -eq 1 ]] || fail "bad sweep not an error"
+# 5. Usage errors exit 2, as README says.
+"$sf" batch graph.toml --inputs 'nothing/*.csv' -q >/dev/null 2>&1; [[ $? -eq 2 ]] || fail "empty glob not a usage error"
+"$sf" batch graph.toml --inputs 'in/*.csv' --sweep k.k -q >/dev/null 2>&1; [[ $? -eq 2 ]] || fail "bad sweep not a usage error"
 
-if [[ $failures -eq 0 ]]; then echo "batch: 5 passed, 0 failed"; else echo "batch: $failures failed"; fi
+# 6. SIGINT stops a batch with exit code 130, within a second.
+"$sf" batch graph.toml --inputs 'in/big*.csv' -j 1 --out interrupted -q >/dev/null 2>&1 &
+pid=$!
+for _ in $(seq 1 100); do
+  [[ $(ls interrupted/*/.sensorflow-run.toml 2>/dev/null | wc -l) -ge 1 ]] && break
+  sleep 0.05
+done
+kill -INT $pid
+start=$(date +%s%N)
+wait $pid
+rc=$?
+elapsed_ms=$(( ($(date +%s%N) - start) / 1000000 ))
+[[ $rc -eq 130 ]] || fail "interrupted batch exited $rc, not 130"
+[[ $elapsed_ms -lt 1000 ]] || fail "the batch took $elapsed_ms ms to stop"
+
+if [[ $failures -eq 0 ]]; then echo "batch: 6 passed, 0 failed"; else echo "batch: $failures failed"; fi
 [[ $failures -eq 0 ]]
