@@ -226,13 +226,14 @@ int run_command(int argc, char** argv) {
         std::cerr << e.diagnostics().size() << " error(s); nothing was run\n";
         return invalid_graph;
     } catch (const rt::BatchUsageError& e) {
-        std::cerr << "error: " << e.what() << "\n";
+        std::cerr << "error: " << rt::printable(e.what()) << "\n";
         return usage_error;
     } catch (const rt::Interrupted&) {
         std::cerr << "interrupted; no partial output was kept\n";
         return interrupted;
     } catch (const std::exception& e) {
-        std::cerr << "error: " << e.what() << "\nthe run failed; no partial output was kept\n";
+        std::cerr << "error: " << rt::printable(e.what())
+                  << "\nthe run failed; no partial output was kept\n";
         return run_failed;
     }
     return ok;

@@ -6,9 +6,14 @@
 
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace sensorflow::runtime {
+
+/// `text` with control characters escaped (\n, \t, \x01): what a message quotes from a file or
+/// the command line never moves the cursor or rings the terminal.
+std::string printable(std::string_view text);
 
 struct Diagnostic {
     SourceLocation where;

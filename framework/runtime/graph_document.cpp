@@ -392,6 +392,11 @@ void apply_overrides(GraphDocument& doc, const std::vector<std::string>& assignm
         }
         const std::string block = path.substr(0, dot), param = path.substr(dot + 1);
         const std::string text = assignment.substr(eq + 1);
+        if (text.find_first_of("\n\r") != std::string::npos) {
+            out.error(where, "the value of --set " + path + " runs over more than one line",
+                      "give one value per --set (repeat --set for more)");
+            continue;
+        }
         Value value;
         try {
             const toml::table t = toml::parse("v = " + text);

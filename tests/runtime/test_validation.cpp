@@ -275,3 +275,22 @@ TEST_CASE("parameter files are merged, and located when wrong") {
     CHECK(m->where.line == 2);
     CHECK(m->hint.find("run that graph first") != std::string::npos);
 }
+
+TEST_CASE("--set takes one value: text after it on another line is an error, quoted printably") {
+    const auto d = graph_errors(R"([graph]
+connections = ["s -> n"]
+[blocks.s]
+type = "constant"
+value = 1.0
+samples = 10
+[blocks.n]
+type = "null"
+)",
+                                {"s.samples=10\nx = 3"});
+    REQUIRE(d.size() == 1);
+    const std::string text = d.format();
+    CHECK(text.find("--set s.samples=10\\nx = 3: error: the value of --set s.samples runs over "
+                    "more than one line") != std::string::npos);
+    CHECK(text.find('\n') == text.find("\n  hint")); // no raw newline before the hint
+    CHECK(runtime::printable("a\tb\x01\x7f") == "a\\tb\\x01\\x7f");
+}
