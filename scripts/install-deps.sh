@@ -7,6 +7,7 @@ packages=(
   libtomlplusplus-dev doctest-dev libcli11-dev
   libopenmpi-dev openmpi-bin
   python3-matplotlib   # scripts/gyro/figures.py (the gyro chain's figures, checked by its test)
+  graphviz             # `sensorflow dot GRAPH | dot -Tsvg` (README); the CLI test reads the output back
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -31,6 +31,38 @@ struct Candidate { // a block of the document, before ordering
     std::vector<PortSpec> inputs, outputs;
 };
 
+// Names that must be unique: the ports a parameter names (csv_sink's columns), and the files
+// the blocks write (two sinks on one path: one result would be lost).
+void check_unique_names(const std::vector<Candidate>& candidates, Diagnostics& out) {
+    std::map<std::string, std::pair<std::string, SourceLocation>> written; // path -> block, where
+    for (const Candidate& c : candidates) {
+        if (!c.params) continue;
+        const Parameters& params = c.params->params;
+        const BlockSpec& spec = c.registered->spec;
+        for (const auto& [ports, param] : {std::pair(&c.inputs, &spec.input_ports_param),
+                                           std::pair(&c.outputs, &spec.output_ports_param)}) {
+            std::map<std::string, std::size_t> seen;
+            for (const PortSpec& p : *ports)
+                if (++seen[p.name] == 2)
+                    out.error(params.where(*param),
+                              "'" + c.entry->name + "': the port '" + p.name +
+                                  "' is named twice in " + *param,
+                              "give every entry of " + *param + " its own name");
+        }
+        for (const ParamSpec& p : spec.params) {
+            if (p.type != ParamType::output_path || !params.has(p.name)) continue;
+            const std::string path = params.string(p.name);
+            const auto [it, fresh] =
+                written.emplace(path, std::pair(c.entry->name, params.where(p.name)));
+            if (!fresh)
+                out.error(params.where(p.name),
+                          "'" + c.entry->name + "' writes '" + path + "', as '" + it->second.first +
+                              "' does (" + it->second.second.str() + "): one result would be lost",
+                          "give each output its own path");
+        }
+    }
+}
+
 std::vector<std::string> port_names(const std::vector<PortSpec>& ports) {
     std::vector<std::string> names;
     for (const PortSpec& p : ports) names.push_back(p.name);
@@ -195,6 +227,8 @@ Plan build_plan(GraphDocument document, const PluginRegistry& registry,
         }
         candidates.push_back(std::move(c));
     }
+
+    check_unique_names(candidates, out);
 
     // Connections.
     std::vector<std::string> block_names;

@@ -23,6 +23,17 @@ std::string stream_text(const StreamInfo& s) {
     return text;
 }
 
+// A Graphviz quoted string's content: quotes and backslashes escaped, control characters dropped
+// (a unit or name from a graph file may hold any of them).
+std::string dot_escaped(const std::string& text) {
+    std::string out;
+    for (char c : text) {
+        if (c == '"' || c == '\\') out += '\\';
+        if (static_cast<unsigned char>(c) >= 0x20) out += c;
+    }
+    return out;
+}
+
 std::string first_line(const std::string& doc) {
     return doc.substr(0, doc.find('\n'));
 }
@@ -139,14 +150,15 @@ void write_dot(const Plan& plan, std::ostream& out) {
     for (const PlannedEdge& e : plan.edges) {
         boost::add_edge(e.from_block, e.to_block, g);
         const StreamInfo& s = plan.blocks[e.from_block].outputs[e.from_port];
-        edge_labels.push_back(plan.blocks[e.from_block].output_ports[e.from_port].name + " -> " +
-                              plan.blocks[e.to_block].input_ports[e.to_port].name + "\\n" +
-                              detail::format_real(s.sample_rate_hz) + " Hz" +
-                              (s.unit.empty() ? "" : " " + s.unit));
+        edge_labels.push_back(dot_escaped(plan.blocks[e.from_block].output_ports[e.from_port].name +
+                                          " -> " +
+                                          plan.blocks[e.to_block].input_ports[e.to_port].name) +
+                              "\\n" + detail::format_real(s.sample_rate_hz) + " Hz" +
+                              (s.unit.empty() ? "" : " " + dot_escaped(s.unit)));
     }
     auto vertex_writer = [&](std::ostream& os, std::size_t v) {
-        os << "[label=\"" << plan.blocks[v].name << "\\n(" << plan.blocks[v].spec().type
-           << ")\", shape=box]";
+        os << "[label=\"" << dot_escaped(plan.blocks[v].name) << "\\n("
+           << dot_escaped(plan.blocks[v].spec().type) << ")\", shape=box]";
     };
     std::map<std::pair<std::size_t, std::size_t>, std::vector<std::size_t>> by_pair;
     auto edge_writer = [&](std::ostream& os, const Graph::edge_descriptor& e) {

@@ -31,6 +31,25 @@ expect 0 "graph is valid" -- "$sf" validate "$demo"
 expect 0 "seed = 1   \(default\)" -- "$sf" run "$demo" --dry-run --out "$work/dry"
 [[ ! -e $work/dry ]] || { echo "FAIL: dry run wrote files"; failures=$((failures + 1)); }
 expect 0 "digraph" -- "$sf" dot "$demo"
+# Labels are escaped: a unit with a quote still gives a graph Graphviz reads.
+cat > "$work/quoted_unit.toml" <<'TOML'
+[graph]
+connections = ["s -> a"]
+[blocks.s]
+type = "constant"
+value = 1.0
+samples = 10
+unit = "in\"H2O"
+[blocks.a]
+type = "stats"
+TOML
+"$sf" dot "$work/quoted_unit.toml" > "$work/quoted.dot" || { echo "FAIL: dot"; failures=$((failures + 1)); }
+if dot -Tsvg "$work/quoted.dot" > "$work/quoted.svg" 2> "$work/dot.err"; then
+    passes=$((passes + 1))
+else
+    echo "FAIL: Graphviz rejects the dot output: $(cat "$work/dot.err")"
+    failures=$((failures + 1))
+fi
 expect 0 "white_noise +Gaussian white noise" -- "$sf" blocks
 expect 0 "cutoff|frequency_hz \(real, Hz\) = 1.0" -- "$sf" describe sine
 expect 2 "unknown block type 'sinus'" -- "$sf" describe sinus

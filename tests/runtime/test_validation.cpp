@@ -294,3 +294,29 @@ type = "null"
     CHECK(text.find('\n') == text.find("\n  hint")); // no raw newline before the hint
     CHECK(runtime::printable("a\tb\x01\x7f") == "a\\tb\\x01\\x7f");
 }
+
+TEST_CASE("two outputs on one path, and a port named twice, are errors at validation") {
+    const auto d = graph_errors(R"([graph]
+connections = ["s -> a", "s -> b", "s -> c.x"]
+[blocks.s]
+type = "constant"
+value = 1.0
+samples = 10
+[blocks.a]
+type = "stats"
+path = "s.json"
+[blocks.b]
+type = "stats"
+path = "s.json"
+[blocks.c]
+type = "csv_sink"
+path = "c.csv"
+columns = ["x", "x"]
+)");
+    const std::string text = d.format();
+    CHECK(text.find(":12:8: error: 'b' writes '") != std::string::npos);
+    CHECK(text.find("s.json', as 'a' does (") != std::string::npos);
+    CHECK(text.find("one result would be lost") != std::string::npos);
+    CHECK(text.find(":16:11: error: 'c': the port 'x' is named twice in columns") !=
+          std::string::npos);
+}
