@@ -114,13 +114,23 @@ void CsvSource::start(StartContext& ctx) {
 
     double rate = p.has("sample_rate_hz") ? p.real("sample_rate_hz") : 0.0;
     double start_time = 0.0;
+    targets_.assign(columns_.size(), nullptr);
     if (has_time_) {
         // The first rows give the start time and, unless given, a nominal rate (the median step)
         // for display and for blocks that need one; the real times travel with the samples.
-        CsvReader probe(path_, format_, {columns_.back()});
-        std::vector<double> t(1024);
-        std::vector<double*> target{t.data()};
-        const std::size_t n = probe.read(t.size(), target);
+        // They are read once, by the reader the run goes on with, so a pipe works too.
+        scratch_chunk_ = std::max<std::size_t>(ctx.chunk_size(), probe_rows);
+        scratch_.assign(columns_.size() * scratch_chunk_, 0.0);
+        for (std::size_t c = 0; c < columns_.size(); ++c)
+            targets_[c] = scratch_.data() + c * scratch_chunk_;
+        try {
+            preread_ = reader_->read(probe_rows, targets_, &lines_);
+        } catch (const DataError& e) {
+            throw ConfigError(e.what(), p.where("path"));
+        }
+        preread_short_ = preread_ < probe_rows;
+        const double* t = scratch_.data() + (columns_.size() - 1) * scratch_chunk_;
+        const std::size_t n = preread_;
         if (n > 0 && std::isfinite(t[0])) start_time = t[0] * time_scale_;
         std::vector<double> steps;
         for (std::size_t i = 1; i < n; ++i)
@@ -142,11 +152,8 @@ void CsvSource::start(StartContext& ctx) {
         s.name = names[i];
         s.unit = units.empty() ? std::string() : units[i];
     }
-    targets_.assign(columns_.size(), nullptr);
     if (has_time_) {
         faults_.emplace(time_policy, 1.0 / rate, path_.string(), columns_.back());
-        scratch_chunk_ = ctx.chunk_size();
-        scratch_.assign(columns_.size() * scratch_chunk_, 0.0);
         held_values_.assign(columns_.size() - 1, 0.0);
     }
 }
@@ -206,10 +213,19 @@ void CsvSource::process_timed(ProcessContext& ctx) {
         }
     };
     while (n < room && !at_end_) {
-        const std::size_t want = std::min(room - n, chunk);
-        for (std::size_t c = 0; c < columns_.size(); ++c) targets_[c] = scratch_.data() + c * chunk;
-        const std::size_t raw = reader_->read(want, targets_, &lines_);
-        if (raw < want) at_end_ = true;
+        std::size_t raw = 0;
+        if (preread_ > 0 || preread_short_) { // the rows start() read, first
+            raw = preread_;
+            at_end_ = preread_short_;
+            preread_ = 0;
+            preread_short_ = false;
+        } else {
+            const std::size_t want = std::min(room - n, chunk);
+            for (std::size_t c = 0; c < columns_.size(); ++c)
+                targets_[c] = scratch_.data() + c * chunk;
+            raw = reader_->read(want, targets_, &lines_);
+            if (raw < want) at_end_ = true;
+        }
         batch_first = next_row_;
         for (std::size_t r = 0; r < raw; ++r) {
             const std::uint64_t row = next_row_++;

@@ -36,6 +36,9 @@ private:
     std::optional<TimeFaultFilter> faults_;
     std::vector<double> scratch_; // column c of a batch at [c * scratch_chunk_, ...)
     std::size_t scratch_chunk_ = 0;
+    static constexpr std::size_t probe_rows = 1024; // read in start() for the nominal rate
+    std::size_t preread_ = 0;                       // of them, not yet offered
+    bool preread_short_ = false;                    // the file ended within them
     std::vector<double> held_values_; // the row the filter holds back, if any
     std::vector<double> queue_;       // rows (values, then time) waiting for output room
     std::size_t queue_head_ = 0;

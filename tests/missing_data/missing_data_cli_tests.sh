@@ -78,4 +78,24 @@ grep -q "strict" "$work/strict/summary.csv" || fail "batch --strict: no reason i
 grep -q "faults.csv:42: wild time 99999999999.0 s between 0.39 s and 0.41 s: row dropped" "$work/inspect" ||
   fail "inspect: $(cat "$work/inspect")"
 grep -q "faults.csv:62: duplicate time 0.59 s" "$work/inspect" || fail "inspect duplicate"
+# A csv_source with a time column reads a pipe: the file is opened once.
+cat > "$work/timed.toml" <<'TOML'
+[graph]
+connections = ["src.x -> out.x"]
+[blocks.src]
+type = "csv_source"
+path = "faults.csv"
+columns = ["x"]
+time_column = "time_s"
+bad_time = "drop"
+[blocks.out]
+type = "csv_sink"
+path = "piped.csv"
+columns = ["x"]
+TOML
+mkfifo "$work/pipe.csv"
+cat "$work/faults.csv" > "$work/pipe.csv" &
+timeout 20 "$sensorflow" run "$work/timed.toml" --set "src.path=$work/pipe.csv" --out "$work" -q \
+  2> /dev/null || fail "reading a pipe failed"
+[[ $(wc -l < "$work/piped.csv") == 99 ]] || fail "pipe: $(wc -l < "$work/piped.csv") lines, not 99"
 echo "missing data CLI: all checks passed"
