@@ -20,6 +20,35 @@ std::string_view trim(std::string_view s) {
     return s;
 }
 
+// Splits a line into at most `max_fields` fields (RFC 4180): a field in double quotes may hold
+// the delimiter, and "" inside it is one quote (kept as is: trim() drops the outer quotes, and a
+// number never holds one). Returns how many fields were found, or max_fields + 1 for a quoted
+// field left open at the end of the line.
+std::size_t split_fields(std::string_view line, char delimiter, std::size_t max_fields,
+                         std::vector<std::string_view>& fields) {
+    std::size_t field = 0, start = 0;
+    while (field < max_fields) {
+        std::size_t end = start;
+        while (end < line.size() && (line[end] == ' ' || line[end] == '\t')) ++end;
+        if (end < line.size() && line[end] == '"') {
+            for (++end;; ++end) {
+                if (end >= line.size()) return max_fields + 1;
+                if (line[end] != '"') continue;
+                if (end + 1 < line.size() && line[end + 1] == '"') {
+                    ++end; // an escaped quote
+                    continue;
+                }
+                break;
+            }
+        }
+        const std::size_t stop = line.find(delimiter, end);
+        fields[field++] = line.substr(start, stop == std::string_view::npos ? stop : stop - start);
+        if (stop == std::string_view::npos) break;
+        start = stop + 1;
+    }
+    return field;
+}
+
 bool is_missing(std::string_view s) {
     return s.empty() || s == "nan" || s == "NaN" || s == "NAN" || s == "NA" || s == "null";
 }
@@ -37,14 +66,13 @@ CsvReader::CsvReader(std::filesystem::path path, CsvFormat format,
         if (!next_line(line)) throw DataError(path_.string() + ": file ends within skip_rows");
     if (format_.header) {
         if (!next_line(line)) throw DataError(path_.string() + ": file is empty (no header line)");
-        std::size_t start = 0;
-        while (true) {
-            const std::size_t comma = line.find(format_.delimiter, start);
-            header_.emplace_back(
-                trim(line.substr(start, comma == std::string_view::npos ? comma : comma - start)));
-            if (comma == std::string_view::npos) break;
-            start = comma + 1;
-        }
+        std::vector<std::string_view> names(
+            std::count(line.begin(), line.end(), format_.delimiter) + 1);
+        const std::size_t count = split_fields(line, format_.delimiter, names.size(), names);
+        if (count > names.size())
+            throw DataError(path_.string() + ":" + std::to_string(line_) +
+                            ": the header has a quoted name that is not closed");
+        for (std::size_t i = 0; i < count; ++i) header_.emplace_back(trim(names[i]));
     }
     for (const std::string& c : columns) {
         std::size_t field = 0;
@@ -104,6 +132,7 @@ bool CsvReader::next_line(std::string_view& line) {
         begin_ += len + (nl ? 1 : 0);
         ++line_;
         if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+        if (line_ == 1 && line.starts_with("\xEF\xBB\xBF")) line.remove_prefix(3); // a UTF-8 BOM
         if (line.empty() && blank_is_row_) {
             // In a one-column file an empty cell is an empty line: a missing sample, unless
             // nothing but empty lines follow (the end of the file).
@@ -198,14 +227,10 @@ std::size_t CsvReader::read(std::size_t max_rows, const std::vector<double*>& va
             continue;
         }
         // Split only as far as the last wanted field.
-        std::size_t field = 0, start = 0;
-        while (field < fields_needed_) {
-            const std::size_t comma = line.find(format_.delimiter, start);
-            fields_[field++] = line.substr(
-                start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
-            if (comma == std::string_view::npos) break;
-            start = comma + 1;
-        }
+        const std::size_t field = split_fields(line, format_.delimiter, fields_needed_, fields_);
+        if (field > fields_needed_)
+            fail(0, {},
+                 "a quoted field is not closed on its line (quoted line breaks are not read)");
         if (field < fields_needed_)
             fail(field, {},
                  "the row has only " + std::to_string(field) + " fields (truncated row?)");
@@ -213,10 +238,19 @@ std::size_t CsvReader::read(std::size_t max_rows, const std::vector<double*>& va
         for (std::size_t f = 0; f < fields_needed_; ++f) {
             if (!wanted_[f]) continue;
             std::string_view text = fields_[f];
-            const char* first = text.data();
-            const char* last = text.data() + text.size();
-            while (first < last && (*first == ' ' || *first == '\t')) ++first;
-            while (last > first && (last[-1] == ' ' || last[-1] == '\t')) --last;
+            const std::string_view inner = trim(text); // spaces and quotes around the number
+            const char* first = inner.data();
+            const char* last = inner.data() + inner.size();
+            // strtod's forms in the C locale: a leading '+', and with decimal = "comma" a comma
+            // for the point.
+            if (first < last && *first == '+' && last - first > 1 && first[1] != '-') ++first;
+            if (format_.decimal_comma) {
+                const std::size_t size = std::min<std::size_t>(last - first, sizeof number_);
+                std::memcpy(number_, first, size);
+                std::replace(number_, number_ + size, ',', '.');
+                first = number_;
+                last = number_ + size;
+            }
             double v = 0;
             auto [p, ec] = std::from_chars(first, last, v);
             const bool parsed = ec == std::errc() && p == last && first != last;

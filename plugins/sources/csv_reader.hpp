@@ -20,6 +20,7 @@ struct CsvFormat {
     std::size_t skip_rows = 0; ///< lines skipped before the header (or the first data row)
     std::string comment = "#"; ///< lines starting with this are ignored; empty: none
     MissingValues missing = MissingValues::keep_nan;
+    bool decimal_comma = false; ///< "1,5" is 1.5 (with a delimiter other than ',')
 };
 
 class CsvReader {
@@ -61,6 +62,7 @@ private:
     std::vector<std::size_t> wanted_;   // field index -> selected column + 1 (0: unused)
     std::size_t fields_needed_ = 0;
     std::vector<std::string_view> fields_; // scratch for one line
+    char number_[64] = {};                 // a cell with its decimal comma made a point
     // One-column files: empty lines are missing samples (trailing ones are not rows).
     bool blank_is_row_ = false, held_ = false;
     std::uint64_t blank_pending_ = 0, blank_ready_ = 0, blank_first_line_ = 0;

@@ -20,7 +20,10 @@ BlockSpec CsvSource::spec() {
                "csv_source",
                "Reads columns of a CSV file as streams (one output per column, named after it).\n\n"
                "Rows are read in blocks, so any file size works in constant memory. A bad "
-               "number is an error naming the file, line and column.")
+               "number is an error naming the file, line and column. Fields follow RFC 4180 "
+               "(a field in double quotes may hold the delimiter); numbers are what strtod "
+               "reads in the C locale (1e3, +2.5E+2, inf), quoted or not; a UTF-8 byte-order "
+               "mark is skipped.")
         .outputs_named_by("columns", "the column's values")
         .param(ParamSpec::input_file("path", "the CSV file").require())
         .param(
@@ -48,6 +51,10 @@ BlockSpec CsvSource::spec() {
         .param(ParamSpec::strings("units", "unit of each column, in the order of `columns`"))
         .param(ParamSpec::boolean("header", "the first line names the columns").default_to(true))
         .param(ParamSpec::string("delimiter", "field separator (one character)").default_to(","))
+        .param(ParamSpec::string("decimal", "decimal separator of the numbers: point, or comma "
+                                            "(1,5 = 1.5; needs another delimiter, e.g. \";\")")
+                   .default_to("point")
+                   .one_of({"point", "comma"}))
         .param(ParamSpec::integer("skip_rows", "lines to skip before the header")
                    .default_to(0)
                    .at_least(0))
@@ -76,6 +83,10 @@ void CsvSource::start(StartContext& ctx) {
     const std::string delimiter = p.string("delimiter");
     if (delimiter.size() != 1) p.fail("delimiter", "must be exactly one character");
     format_.delimiter = delimiter[0];
+    format_.decimal_comma = p.string("decimal") == "comma";
+    if (format_.decimal_comma && format_.delimiter == ',')
+        p.fail("decimal", "a decimal comma needs another field delimiter",
+               "add delimiter = \";\" (the usual pair)");
     format_.header = p.boolean("header");
     format_.skip_rows = static_cast<std::size_t>(p.integer("skip_rows"));
     const std::string& missing = p.string("missing");

@@ -142,3 +142,61 @@ type = "stats"
     CHECK(run_graph(graph, {}, 3, false, dir).diagnostics.format().find("not a whole number") !=
           std::string::npos);
 }
+
+TEST_CASE("csv_source reads RFC 4180 quoting, strtod's numbers, a BOM and decimal commas") {
+    const auto dir = temp_folder();
+    write_file(dir / "data.csv",
+               "\xEF\xBB\xBF\"speed, m/s\",\"b\"\n\"1.5\",+2.5E+2\n \"2\" ,-1e-1\n3,\"x\"\"y\"\n");
+    const char* graph = R"([graph]
+connections = ["src.speed__m_s -> out.a", "src.b -> out.b"]
+[blocks.src]
+type = "csv_source"
+path = "data.csv"
+columns = ["speed, m/s", "b"]
+sample_rate_hz = 1.0
+[blocks.out]
+type = "csv_sink"
+path = "o.csv"
+columns = ["a", "b"]
+)";
+    // Row 3's "x""y" is not a number: the error quotes it, with its line.
+    const auto bad = run_graph(graph, {}, 0, false, dir);
+    CHECK(bad.error.find("data.csv:4: column 2 (b): not a number: 'x\"\"y'") != std::string::npos);
+    write_file(dir / "data.csv",
+               "\xEF\xBB\xBF\"speed, m/s\",\"b\"\n\"1.5\",+2.5E+2\n \"2\" ,-1e-1\n");
+    const auto ok = run_graph(graph, {}, 0, false, dir);
+    REQUIRE_MESSAGE((ok.valid && ok.error.empty()), (ok.error + ok.diagnostics.format()));
+    const auto rows = read_csv_numbers(dir / "o.csv");
+    REQUIRE(rows.size() == 2);
+    CHECK(rows[0][1] == 1.5);
+    CHECK(rows[0][2] == 250.0);
+    CHECK(rows[1][1] == 2.0);
+    CHECK(rows[1][2] == -0.1);
+
+    write_file(dir / "data.csv", "a;b\n1,5;2\n-0,25;1e3\n");
+    const char* semicolons = R"([graph]
+connections = ["src.a -> out.a", "src.b -> out.b"]
+[blocks.src]
+type = "csv_source"
+path = "data.csv"
+columns = ["a", "b"]
+delimiter = ";"
+decimal = "comma"
+sample_rate_hz = 1.0
+[blocks.out]
+type = "csv_sink"
+path = "o.csv"
+columns = ["a", "b"]
+)";
+    const auto comma = run_graph(semicolons, {}, 0, false, dir);
+    REQUIRE_MESSAGE((comma.valid && comma.error.empty()),
+                    (comma.error + comma.diagnostics.format()));
+    const auto c = read_csv_numbers(dir / "o.csv");
+    REQUIRE(c.size() == 2);
+    CHECK(c[0][1] == 1.5);
+    CHECK(c[1][1] == -0.25);
+    CHECK(c[1][2] == 1000.0);
+    const auto clash = run_graph(semicolons, {"src.delimiter=,"}, 0, true, dir);
+    CHECK(clash.diagnostics.format().find("a decimal comma needs another field delimiter") !=
+          std::string::npos);
+}
