@@ -97,6 +97,16 @@ void GapTracker::scan_values(std::span<const double> data, std::span<const doubl
 
 void GapTracker::scan_times(std::span<const double> time, std::uint64_t first) {
     const double limit = 2.0 / rate_hz_;
+    // The common case, no long step, costs one vectorized pass.
+    std::size_t long_steps = have_last_time_ && !time.empty() && time[0] - last_time_ > limit;
+    for (std::size_t i = 1; i < time.size(); ++i) long_steps += time[i] - time[i - 1] > limit;
+    if (long_steps == 0) {
+        if (!time.empty()) {
+            last_time_ = time.back();
+            have_last_time_ = true;
+        }
+        return;
+    }
     for (std::size_t i = 0; i < time.size(); ++i) {
         if (have_last_time_) {
             const double step = time[i] - last_time_;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace sensorflow::sources {
 
@@ -238,11 +239,31 @@ void CsvSource::process_timed(ProcessContext& ctx) {
             if (raw < want) at_end_ = true;
         }
         batch_first = next_row_;
-        for (std::size_t r = 0; r < raw; ++r) {
+        for (std::size_t r = 0; r < raw;) {
+            // Runs of rows without a fault go out in bulk; the others one by one.
+            const std::size_t plain =
+                queue_.empty() ? faults_->accept_plain(times + r, std::min(raw - r, room - n),
+                                                       time_scale_, lines_.data() + r)
+                               : 0;
+            if (plain > 0) {
+                const double shift = faults_->shift();
+                for (std::size_t c = 0; c < outputs; ++c) {
+                    std::memcpy(ctx.out(c).data() + n, scratch_.data() + c * chunk + r,
+                                plain * sizeof(double));
+                    double* out_time = ctx.out_time(c).data() + n;
+                    for (std::size_t i = 0; i < plain; ++i)
+                        out_time[i] = times[r + i] * time_scale_ + shift;
+                }
+                n += plain;
+                r += plain;
+                next_row_ += plain;
+                continue;
+            }
             const std::uint64_t row = next_row_++;
             faults_->offer(times[r] * time_scale_, lines_[r], row, accept);
             if (faults_->held() && faults_->held_row() == row)
                 for (std::size_t c = 0; c < outputs; ++c) held_values_[c] = scratch_[c * chunk + r];
+            ++r;
         }
         if (at_end_) faults_->finish(accept);
     }

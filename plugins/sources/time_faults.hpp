@@ -53,6 +53,30 @@ public:
     template <class Accept>
     void finish(Accept&& accept);
 
+    /// The common case in bulk: how many of the rows with times `raw_s[i] * scale` (at most
+    /// `count`) are accepted as they are, one after the other (no fault, nothing held); they are
+    /// taken as accepted, the last at `last_line`. Their times are raw_s[i] * scale + shift().
+    std::size_t accept_plain(const double* raw_s, std::size_t count, double scale,
+                             const std::uint64_t* lines) {
+        if (held_) return 0;
+        const double limit = suspect_steps * period_;
+        double last = last_;
+        std::size_t i = 0;
+        for (; i < count; ++i) {
+            const double t = raw_s[i] * scale + shift_;
+            if (!(t > last && t - last <= limit && std::isfinite(t))) break;
+            last = t;
+        }
+        if (i > 0 && std::isfinite(last_)) { // the first row of a file goes through offer()
+            last_ = last;
+            last_line_ = lines[i - 1];
+            dropping_backward_ = false;
+            return i;
+        }
+        return 0;
+    }
+    double shift() const { return shift_; }
+
     bool held() const { return held_; }
     std::uint64_t held_row() const { return held_row_; }
     const TimeFaultCounts& counts() const { return counts_; }
