@@ -176,7 +176,8 @@ int run_batch_command(const BatchOptions& o, runtime::PluginRegistry& registry,
                       const std::atomic<bool>& stop) {
     runtime::BatchRequest request;
     request.graph = o.graph;
-    runtime::load_graph_plugins(request.graph, registry); // once, before any thread starts
+    // Once, before any thread starts.
+    runtime::load_graph_plugins(request.graph, registry, o.graph_plugins);
     request.includes = {o.includes.begin(), o.includes.end()};
     request.overrides = o.overrides;
     request.inputs = expand_inputs(o);

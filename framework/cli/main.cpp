@@ -57,8 +57,11 @@ std::vector<fs::path> to_paths(const std::vector<std::string>& v) {
     return {v.begin(), v.end()};
 }
 
+bool no_graph_plugins = false; // --no-graph-plugins
+
 rt::GraphRequest request_from(const CommonOptions& o, bool dry_run) {
     rt::GraphRequest r;
+    r.graph_plugins = !no_graph_plugins;
     r.graph = o.graph;
     r.includes = to_paths(o.includes);
     r.options.overrides = o.overrides;
@@ -117,6 +120,9 @@ int run_command(int argc, char** argv) {
         "a graph's [graph] plugin_path and --plugin-path.");
     std::vector<std::string> plugin_paths;
     app.add_option("--plugin-path", plugin_paths, "Extra plugin folder or file (repeatable)");
+    app.add_flag("--no-graph-plugins", no_graph_plugins,
+                 "Refuse the plugin libraries a graph's plugin_path names: a graph file that "
+                 "loads plugins runs their code, so use this for graphs you did not write");
 
     CommonOptions run_opts, validate_opts, dot_opts;
     bool dry_run = false, quiet = false;
@@ -211,7 +217,10 @@ int run_command(int argc, char** argv) {
         }
         if (*inspect) return sensorflow::cli::run_inspect_command(inspect_opts, registry);
         if (*response) return sensorflow::cli::run_response_command(response_opts, registry);
-        if (*batch) return sensorflow::cli::run_batch_command(batch_opts, registry, stop_requested);
+        if (*batch) {
+            batch_opts.graph_plugins = !no_graph_plugins;
+            return sensorflow::cli::run_batch_command(batch_opts, registry, stop_requested);
+        }
         if (*run) {
             rt::Plan plan = rt::prepare_graph(request_from(run_opts, false), registry);
             rt::ExecutionHooks hooks;

@@ -104,6 +104,7 @@ void read_graph_table(const toml::table& graph, GraphDocument& doc, const std::s
                 }
                 fs::path p = v.as_string();
                 doc.plugin_path.push_back(p.is_absolute() ? p : base / p);
+                doc.plugin_path_where.push_back(v.where());
             };
             if (paths.is_array())
                 for (const Value& v : paths.as_array()) add(v);

@@ -50,6 +50,7 @@ struct GraphDocument {
     std::optional<Value> chunk_size;
     bool strict_missing = false;                    ///< any missing sample fails the run
     std::vector<std::filesystem::path> plugin_path; ///< resolved against the file's folder
+    std::vector<SourceLocation> plugin_path_where;  ///< where each entry is written
     /// Parameter fragments to merge, resolved against the file's folder, with where each is named.
     std::vector<std::pair<std::filesystem::path, SourceLocation>> includes;
     SourceLocation graph_where;

@@ -9,15 +9,23 @@ void load_plugins(PluginRegistry& registry, const std::vector<std::filesystem::p
 
 namespace {
 
-void load_document_plugins(const GraphDocument& document, PluginRegistry& registry,
+// A graph's plugin_path is code the graph runs: loaded only when the user allows it.
+void load_document_plugins(const GraphDocument& document, PluginRegistry& registry, bool allowed,
                            Diagnostics& problems) {
-    for (const auto& path : document.plugin_path) {
+    for (std::size_t k = 0; k < document.plugin_path.size(); ++k) {
+        const SourceLocation& where = document.plugin_path_where[k];
+        if (!allowed) {
+            problems.error(where,
+                           "the graph loads plugin code from '" + document.plugin_path[k].string() +
+                               "', and graph plugins are refused (--no-graph-plugins)",
+                           "install the plugin and pass it with --plugin-path if you trust it");
+            continue;
+        }
         const std::size_t failures = registry.failed().size();
-        registry.load(path, false);
+        registry.load(document.plugin_path[k], false);
         for (std::size_t i = failures; i < registry.failed().size(); ++i)
-            problems.error(document.graph_where, "plugin_path: '" +
-                                                     registry.failed()[i].file.string() +
-                                                     "': " + registry.failed()[i].reason);
+            problems.error(where, "plugin_path: '" + registry.failed()[i].file.string() +
+                                      "': " + registry.failed()[i].reason);
     }
 }
 
@@ -28,7 +36,7 @@ Plan prepare(const GraphRequest& request, PluginRegistry* loader, const PluginRe
         throw GraphError(std::move(problems)); // unreadable file: nothing else to check
     apply_includes(document, request.includes, problems);
     apply_overrides(document, request.options.overrides, problems);
-    if (loader) load_document_plugins(document, *loader, problems);
+    if (loader) load_document_plugins(document, *loader, request.graph_plugins, problems);
     // Override and plugin problems are reported together with everything the planner finds.
     try {
         Plan plan = build_plan(std::move(document), registry, request.options);
@@ -52,10 +60,11 @@ Plan prepare_graph_readonly(const GraphRequest& request, const PluginRegistry& r
     return prepare(request, nullptr, registry);
 }
 
-void load_graph_plugins(const std::filesystem::path& graph, PluginRegistry& registry) {
+void load_graph_plugins(const std::filesystem::path& graph, PluginRegistry& registry,
+                        bool allowed) {
     Diagnostics problems;
     const GraphDocument document = load_graph_document(graph, problems);
-    if (problems.empty()) load_document_plugins(document, registry, problems);
+    if (problems.empty()) load_document_plugins(document, registry, allowed, problems);
     if (!problems.empty()) throw GraphError(std::move(problems));
 }
 

@@ -13,6 +13,9 @@ struct GraphRequest {
     std::filesystem::path graph;
     std::vector<std::filesystem::path> includes; ///< --include parameter fragments
     PlanOptions options;
+    /// Load the libraries a graph's plugin_path names (a graph file is then code); false
+    /// refuses them with a located error (--no-graph-plugins, for graphs from strangers).
+    bool graph_plugins = true;
 };
 
 /// Loads the default search path and then `extra` folders or files (--plugin-path).
@@ -28,6 +31,7 @@ Plan prepare_graph_readonly(const GraphRequest& request, const PluginRegistry& r
 
 /// Loads a graph file's plugin_path into `registry`; problems (unreadable file, failing plugin)
 /// are thrown as GraphError.
-void load_graph_plugins(const std::filesystem::path& graph, PluginRegistry& registry);
+void load_graph_plugins(const std::filesystem::path& graph, PluginRegistry& registry,
+                        bool allowed = true);
 
 } // namespace sensorflow::runtime

@@ -31,6 +31,24 @@ expect 0 "graph is valid" -- "$sf" validate "$demo"
 expect 0 "seed = 1   \(default\)" -- "$sf" run "$demo" --dry-run --out "$work/dry"
 [[ ! -e $work/dry ]] || { echo "FAIL: dry run wrote files"; failures=$((failures + 1)); }
 expect 0 "digraph" -- "$sf" dot "$demo"
+# A graph's plugin_path is code: loaded by default, refused with --no-graph-plugins, and a bad
+# entry is reported at its own line and column.
+probes=$(cd "$(dirname "$sf")/../tests/runtime/probe_plugins" && pwd)
+cat > "$work/with_plugins.toml" <<TOML
+[graph]
+plugin_path = ["$probes", "no_such_folder"]
+connections = ["s -> k -> n"]
+[blocks.s]
+type = "constant"
+value = 1.0
+samples = 10
+[blocks.k]
+type = "keep_every"
+[blocks.n]
+type = "null"
+TOML
+expect 3 "with_plugins.toml:2:[0-9]+: error: plugin_path: '.*no_such_folder': no such file" -- "$sf" validate "$work/with_plugins.toml"
+expect 3 "with_plugins.toml:2:16: error: the graph loads plugin code from '$probes', and graph plugins are refused" -- "$sf" --no-graph-plugins validate "$work/with_plugins.toml"
 # Labels are escaped: a unit with a quote still gives a graph Graphviz reads.
 cat > "$work/quoted_unit.toml" <<'TOML'
 [graph]
