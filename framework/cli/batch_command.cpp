@@ -5,6 +5,7 @@
 #include "runtime/batch_mpi.hpp"
 #endif
 
+#include <algorithm>
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
@@ -49,15 +50,20 @@ std::vector<fs::path> expand_inputs(const BatchOptions& o) {
     return inputs;
 }
 
-// Without --bind: the graph's one parameter that names an input file.
+// Without --bind: the graph's one parameter that names an input file (set in the graph, or
+// required: an optional one left unset reads nothing and is no candidate).
 std::string default_bind(const fs::path& graph, const runtime::PluginRegistry& registry) {
     runtime::Diagnostics ignored;
     const runtime::GraphDocument doc = runtime::load_graph_document(graph, ignored);
     std::vector<std::string> candidates;
     for (const runtime::BlockEntry& b : doc.blocks)
         if (const runtime::RegisteredBlock* reg = registry.find(b.type))
-            for (const ParamSpec& p : reg->spec.params)
-                if (p.type == ParamType::input_path) candidates.push_back(b.name + "." + p.name);
+            for (const ParamSpec& p : reg->spec.params) {
+                const bool set = std::any_of(b.params.begin(), b.params.end(),
+                                             [&](const auto& e) { return e.name == p.name; });
+                if (p.type == ParamType::input_path && (set || p.required))
+                    candidates.push_back(b.name + "." + p.name);
+            }
     if (candidates.size() == 1) return candidates.front();
     std::string list;
     for (const auto& c : candidates) list += " " + c;

@@ -99,6 +99,26 @@ echo "400000,0.5" >>in/big01.csv
 "$sf" batch graph.toml --inputs 'nothing/*.csv' -q >/dev/null 2>&1; [[ $? -eq 2 ]] || fail "empty glob not a usage error"
 "$sf" batch graph.toml --inputs 'in/*.csv' --sweep k.k -q >/dev/null 2>&1; [[ $? -eq 2 ]] || fail "bad sweep not a usage error"
 
+# 5b. Without --bind, the one input-file parameter the graph sets is bound; an optional one left
+# unset (here the temperature correction's calibration file) is no candidate.
+cat >bind.toml <<'TOML'
+[graph]
+connections = ["src.x -> tc.in", "src.x -> tc.temperature", "tc -> st"]
+[blocks.src]
+type = "csv_source"
+path = "in/big01.csv"
+columns = ["x"]
+units = ["degC"]
+sample_rate_hz = 100.0
+[blocks.tc]
+type = "temperature_correction"
+t_ref_degc = 0.0
+offset = [0.0]
+[blocks.st]
+type = "stats"
+TOML
+"$sf" batch bind.toml --inputs "in/big0[12].csv" --out bound -q >bind.log 2>&1 || fail "batch without --bind did not bind src.path: $(cat bind.log)"
+
 # 6. SIGINT stops a batch with exit code 130, within a second.
 "$sf" batch graph.toml --inputs 'in/big*.csv' -j 1 --out interrupted -q >/dev/null 2>&1 &
 pid=$!
