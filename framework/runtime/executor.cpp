@@ -541,7 +541,8 @@ private:
                                     g.longest_at(),
                                     time_gaps,
                                     g.longest_time_gap_s(),
-                                    g.longest_time_gap_at()};
+                                    g.longest_time_gap_at(),
+                                    g.listed()};
                 BlockReport& report = report_of(b);
                 for (Figure& f : r.figures()) report.figures.push_back(std::move(f));
                 result_.missing.push_back(std::move(r));

@@ -125,6 +125,7 @@ void GapTracker::scan_times(std::span<const double> time, std::uint64_t first) {
 
 void GapTracker::finish() {
     if (run_ == 0) return;
+    if (listed_.size() < listed_gaps) listed_.push_back({run_start_, run_});
     ++gaps_;
     if (run_ > longest_) {
         longest_ = run_;
@@ -154,6 +155,17 @@ std::vector<std::string> MissingDataReport::lines() const {
         if (gaps > 1)
             line += ", longest " + samples_text(longest) + " at " + point_text(longest_at);
         out.push_back(line);
+        if (gaps > 1) { // each gap, the first few
+            std::string each = "    gaps at";
+            for (std::size_t k = 0; k < listed.size(); ++k)
+                each += std::string(k ? "," : "") + " sample " +
+                        std::to_string(listed[k].start.index) +
+                        " (t = " + time_text(listed[k].start.time_s) + " s, " +
+                        std::to_string(listed[k].samples) + ")";
+            if (gaps > listed.size())
+                each += " and " + std::to_string(gaps - listed.size()) + " more";
+            out.push_back(each);
+        }
     }
     if (time_gaps > 0)
         out.push_back(

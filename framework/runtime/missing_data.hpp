@@ -33,6 +33,12 @@ struct StreamPoint {
     double time_s = 0.0;
 };
 
+/// One run of missing samples: where it starts and how many.
+struct Gap {
+    StreamPoint start;
+    std::uint64_t samples = 0;
+};
+
 /// Missing samples of one stream, counted as they are produced, in bounded memory. Time gaps
 /// (a timestamp step longer than twice the nominal period on an irregular stream) are counted
 /// beside them: they are samples the source never delivered.
@@ -50,6 +56,9 @@ public:
     std::uint64_t gaps() const { return gaps_ + (run_ > 0 ? 1 : 0); }
     std::uint64_t longest() const { return std::max(longest_, run_); }
     StreamPoint longest_at() const { return run_ > longest_ ? run_start_ : longest_start_; }
+    /// The first `listed_gaps` gaps, in order (finish() closes the last one).
+    const std::vector<Gap>& listed() const { return listed_; }
+    static constexpr std::size_t listed_gaps = 10;
     StreamPoint first_at() const { return first_; }
     std::uint64_t time_gaps() const { return time_gaps_; }
     double longest_time_gap_s() const { return longest_time_gap_; }
@@ -65,6 +74,7 @@ private:
     bool timed_ = false;
     std::uint64_t missing_ = 0, gaps_ = 0, longest_ = 0, run_ = 0;
     StreamPoint first_, longest_start_, run_start_;
+    std::vector<Gap> listed_;
     std::uint64_t time_gaps_ = 0;
     double longest_time_gap_ = 0.0, last_time_ = 0.0;
     bool have_last_time_ = false;
@@ -81,6 +91,7 @@ struct MissingDataReport {
     std::uint64_t time_gaps = 0;
     double longest_time_gap_s = 0.0;
     StreamPoint longest_time_gap_at;
+    std::vector<Gap> listed; ///< the first GapTracker::listed_gaps gaps
 
     /// The figures that go into run output and batch summaries (port-qualified names).
     std::vector<Figure> figures() const;

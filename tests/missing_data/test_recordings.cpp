@@ -65,6 +65,16 @@ TEST_CASE("barometer: 8 empty cells no longer hide a +0.6 hPa step") {
     CHECK(r.first.index == 15702);
     CHECK(r.first.time_s == doctest::Approx(78.51));
     CHECK(r.longest == 2);
+    // ... and each one, with its place.
+    REQUIRE(r.listed.size() == 7);
+    CHECK(r.listed[0].start.index == 15702);
+    CHECK(r.listed[0].samples == 2);
+    CHECK(r.listed[6].start.index == 110000);
+    const auto lines = r.lines();
+    CHECK(lines.at(1) == "    gaps at sample 15702 (t = 78.51 s, 2), sample 30000 (t = 150 s, 1), "
+                         "sample 45001 (t = 225.005 s, 1), sample 60000 (t = 300 s, 1), sample "
+                         "79000 (t = 395 s, 1), sample 100000 (t = 500 s, 1), sample 110000 (t = "
+                         "550 s, 1)");
 }
 
 TEST_CASE("gyro chain: after a 30 s dropout the corrected rate is the gap-free one's") {
