@@ -92,6 +92,10 @@ void write_provenance(const fs::path& file, const std::string& key, const ItemRe
 
 } // namespace
 
+const char* outcome_name(ItemStatus status) {
+    return status == ItemStatus::skipped ? status_name(ItemStatus::done) : status_name(status);
+}
+
 const char* status_name(ItemStatus status) {
     switch (status) {
     case ItemStatus::done:
@@ -293,21 +297,23 @@ std::vector<ItemResult> run_batch(const BatchRequest& request, const std::vector
 
 void write_summary(const BatchRequest& request, const std::vector<WorkItem>& items,
                    const std::vector<ItemResult>& results) {
-    // Columns: fixed ones, each swept parameter, then every figure any run reported.
+    // Columns: fixed ones, each swept parameter, then every figure any run reported, by name:
+    // a resumed run's figures come back from its provenance file in another order, and the
+    // columns must not move with --resume.
     std::vector<std::string> sweep_columns;
     for (const Sweep& s : request.sweeps) sweep_columns.push_back(s.parameter);
     std::vector<std::string> figure_columns;
     for (const ItemResult& r : results)
-        for (const auto& [name, _] : r.figures)
-            if (std::find(figure_columns.begin(), figure_columns.end(), name) ==
-                figure_columns.end())
-                figure_columns.push_back(name);
+        for (const auto& [name, _] : r.figures) figure_columns.push_back(name);
+    std::sort(figure_columns.begin(), figure_columns.end());
+    figure_columns.erase(std::unique(figure_columns.begin(), figure_columns.end()),
+                         figure_columns.end());
 
     OutputFile csv(request.output_dir / "summary.csv");
     OutputFile json(request.output_dir / "summary.json");
     std::string header = "input";
     for (const auto& c : sweep_columns) header += "," + csv_field(c);
-    header += ",status,seconds,samples,output_dir";
+    header += ",status,resumed,seconds,samples,output_dir";
     for (const auto& c : figure_columns) header += "," + csv_field(c);
     csv.write(header + ",error\n");
     json.write("[\n");
@@ -323,10 +329,13 @@ void write_summary(const BatchRequest& request, const std::vector<WorkItem>& ite
             row += "," + csv_field(v);
             obj += ", " + json_string(c) + ": " + json_string(v);
         }
-        row += std::string(",") + status_name(r.status) + "," + number(r.seconds) + "," +
-               std::to_string(r.samples) + "," + csv_field(item.output_dir.string());
-        obj += std::string(", \"status\": \"") + status_name(r.status) +
-               "\", \"seconds\": " + number(r.seconds) +
+        const bool resumed = r.status == ItemStatus::skipped;
+        row += std::string(",") + outcome_name(r.status) + "," + (resumed ? "true" : "false") +
+               "," + number(r.seconds) + "," + std::to_string(r.samples) + "," +
+               csv_field(item.output_dir.string());
+        obj += std::string(", \"status\": \"") + outcome_name(r.status) +
+               "\", \"resumed\": " + (resumed ? "true" : "false") +
+               ", \"seconds\": " + number(r.seconds) +
                ", \"samples\": " + std::to_string(r.samples) +
                ", \"output_dir\": " + json_string(item.output_dir.string()) + ", \"figures\": {";
         bool first = true;

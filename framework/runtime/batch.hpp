@@ -96,5 +96,7 @@ std::string summary_table(const std::vector<WorkItem>& items,
                           const std::vector<ItemResult>& results);
 
 const char* status_name(ItemStatus status);
+/// The run's outcome for summaries: a resumed run is "ok" (whether it was resumed is a column).
+const char* outcome_name(ItemStatus status);
 
 } // namespace sensorflow::runtime

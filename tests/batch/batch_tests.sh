@@ -50,8 +50,11 @@ grep -q '"status": "failed"' out1/summary.json || fail "summary.json lacks the f
 rows=$(($(wc -l <out2/summary.csv) - 1))
 [[ $rows -eq 12 ]] || fail "sweep summary has $rows rows, not 2 x 3 x 2 = 12"
 head -1 out2/summary.csv | grep -q '^input,k.k,f.time,status' || fail "sweep columns missing: $(head -1 out2/summary.csv)"
-max1=$(awk -F, '$1 ~ /rec01/ && $2 == "1" && $3 == "true" { print $13 }' out2/summary.csv)
-max2=$(awk -F, '$1 ~ /rec01/ && $2 == "2" && $3 == "true" { print $13 }' out2/summary.csv)
+# Figures by column name (columns are sorted by name so that --resume cannot move them).
+column_of() { head -1 "$2" | tr ',' '\n' | grep -nx "$1" | cut -d: -f1; }
+max_col=$(column_of st.max out2/summary.csv)
+max1=$(awk -F, -v c="$max_col" '$1 ~ /rec01/ && $2 == "1" && $3 == "true" { print $c }' out2/summary.csv)
+max2=$(awk -F, -v c="$max_col" '$1 ~ /rec01/ && $2 == "2" && $3 == "true" { print $c }' out2/summary.csv)
 awk -v a="$max1" -v b="$max2" 'BEGIN { exit !(b > 1.99 * a && b < 2.01 * a) }' || fail "k=2 max ($max2) is not twice k=1 max ($max1)"
 [[ -f out2/rec01/k.k=-3_f.time=false/scaled.csv ]] || fail "grid folder missing"
 
@@ -79,7 +82,10 @@ for d in killed/*/; do
   [[ -f $d/.sensorflow-run.toml && ! -f $d/scaled.csv ]] && fail "$d has a completion marker but no output"
 done
 "$sf" batch graph.toml --inputs 'in/big*.csv' -j 2 --out killed --resume -q >/dev/null 2>&1 || fail "resume failed"
-resumed=$(grep -c ',resumed,' killed/summary.csv)
+resumed=$(grep -c ',ok,true,' killed/summary.csv)
+# The columns do not move with --resume, and a resumed run's outcome is its own.
+[[ $(head -1 killed/summary.csv) == $(head -1 reference/summary.csv) ]] ||
+  fail "summary columns moved with --resume: $(head -1 killed/summary.csv)"
 [[ $resumed -eq $done_before ]] || fail "resume skipped $resumed runs, $done_before were complete"
 for d in reference/*/; do
   name=$(basename "$d")
@@ -93,7 +99,7 @@ echo "(temporaries left by the killed process: $leftovers)"
 # 4. A changed input is redone by --resume.
 echo "400000,0.5" >>in/big01.csv
 "$sf" batch graph.toml --inputs 'in/big*.csv' -j 2 --out killed --resume -q >/dev/null 2>&1 || fail "second resume failed"
-[[ $(grep -c ',resumed,' killed/summary.csv) -eq 11 ]] || fail "a changed input was not redone"
+[[ $(grep -c ',ok,true,' killed/summary.csv) -eq 11 ]] || fail "a changed input was not redone"
 
 # 5. Usage errors exit 2, as README says.
 "$sf" batch graph.toml --inputs 'nothing/*.csv' -q >/dev/null 2>&1; [[ $? -eq 2 ]] || fail "empty glob not a usage error"

@@ -38,7 +38,7 @@ failures=0
 [[ $threads_rc -eq 1 ]] || { echo "FAIL: thread-pool batch exited $threads_rc, not 1 (one broken input)"; failures=$((failures + 1)); }
 [[ $mpi_rc -ne 0 ]] || { echo "FAIL: the MPI batch hid the broken input (exit 0)"; failures=$((failures + 1)); }
 # Same rows apart from timings and the output folder's name.
-strip() { awk -F, 'BEGIN { OFS = "," } { $4 = ""; sub(/^[a-z]+\//, "", $6); print }' "$1"; }
+strip() { awk -F, 'BEGIN { OFS = "," } { $5 = ""; sub(/^[a-z]+\//, "", $7); print }' "$1"; }
 if ! diff <(strip threads/summary.csv) <(strip mpi/summary.csv); then
   echo "FAIL: MPI summary differs from the thread-pool summary"
   failures=$((failures + 1))
