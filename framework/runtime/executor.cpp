@@ -61,7 +61,6 @@ struct PortBuffer {
     bool ended = false;
     std::vector<std::size_t> readers; // edge indices
     std::size_t block = 0, port = 0;  // who writes it
-    const StreamInfo* info = nullptr;
     GapTracker gaps{StreamInfo{}};
 
     std::uint64_t end_position() const { return base + size; }
@@ -104,7 +103,6 @@ public:
                 buf.readers = pb.output_edges[p];
                 buf.block = b;
                 buf.port = p;
-                buf.info = &pb.outputs[p];
                 buf.gaps = GapTracker(pb.outputs[p]);
                 n.outputs.push_back(buffers_.size());
                 buffers_.push_back(std::move(buf));
@@ -486,10 +484,7 @@ private:
         if (policy == MissingPolicy::fail) {
             const PlannedBlock& b = *n.planned;
             const PortBuffer& buf = input_buffer(n.input_edges[port]);
-            const double t =
-                time.empty() ? buf.info->start_time_s + static_cast<double>(first + first_missing) /
-                                                            buf.info->sample_rate_hz
-                             : time[first_missing];
+            const double t = buf.gaps.time_of(time, first_missing, first + first_missing);
             throw DataError("input '" + b.input_ports[port].name + "' (from '" + stream_name(buf) +
                             "'): sample " + std::to_string(first + first_missing) +
                             " (t = " + time_text(t) + " s) is missing, and on_missing = \"fail\"");

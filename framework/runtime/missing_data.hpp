@@ -49,6 +49,8 @@ public:
 
     /// Samples [first, first + data.size()) of the stream; `time` is empty for uniform streams.
     void scan(std::span<const double> data, std::span<const double> time, std::uint64_t first);
+    /// The time of sample `index` of the stream, which is time[i] of a span on irregular streams.
+    double time_of(std::span<const double> time, std::size_t i, std::uint64_t index) const;
     /// Closes a gap still open at the end of the stream.
     void finish();
 
@@ -65,7 +67,6 @@ public:
     StreamPoint longest_time_gap_at() const { return longest_time_gap_start_; }
 
 private:
-    double time_of(std::span<const double> time, std::size_t i, std::uint64_t index) const;
     void scan_values(std::span<const double> data, std::span<const double> time,
                      std::uint64_t first);
     void scan_times(std::span<const double> time, std::uint64_t first);
