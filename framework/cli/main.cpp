@@ -73,7 +73,9 @@ rt::GraphRequest request_from(const CommonOptions& o, bool dry_run) {
 }
 
 // Missing data goes to stderr with the other diagnostics, even with --quiet: it is never silent.
+// So do the runtime's notes (a branch spilled to disk).
 void print_missing_data(const rt::RunResult& result) {
+    for (const std::string& note : result.notes) std::cerr << "note: " << note << "\n";
     if (result.missing.empty()) return;
     std::cerr << "missing data met by " << result.missing.size() << " block input(s):\n";
     for (const rt::MissingDataReport& r : result.missing)

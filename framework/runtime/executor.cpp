@@ -3,6 +3,8 @@
 #include "runtime/context_access.hpp"
 #include "runtime/missing_data.hpp"
 
+#include <sensorflow/estimation/spill_file.hpp>
+
 #include <algorithm>
 #include <bit>
 #include <cstring>
@@ -52,18 +54,31 @@ struct UninitializedAllocator : std::allocator<T> {
 using SampleVector = std::vector<double, UninitializedAllocator<double>>;
 
 // One output port's samples (and timestamps, for irregular streams). Positions are indices in
-// the stream; data[0] holds sample `base`.
+// the stream; data[0] holds sample `base`. Samples before `base` that a reader has not read yet
+// are in `spill` (records of sample and, when timed, time), from position `spill_first` on.
 struct PortBuffer {
     SampleVector data, time;
     bool timed = false;
     std::uint64_t base = 0;
     std::size_t size = 0;
+    std::unique_ptr<estimation::SpillFile> spill;
+    std::uint64_t spill_first = 0, spilled = 0;
     bool ended = false;
     std::vector<std::size_t> readers; // edge indices
     std::size_t block = 0, port = 0;  // who writes it
     GapTracker gaps{StreamInfo{}};
 
     std::uint64_t end_position() const { return base + size; }
+};
+
+// What a reader is given: a span into the buffer, or, for a reader behind the buffer's memory,
+// into its own window loaded from the spill file.
+struct InputWindow {
+    std::span<const double> data, time;
+};
+
+struct EdgeCache {
+    SampleVector data, time, records;
 };
 
 struct Node {
@@ -121,6 +136,7 @@ public:
                     total_known_ = false;
             }
         }
+        edge_cache_.resize(plan.edges.size());
         edge_buffer_.resize(plan.edges.size());
         for (std::size_t e = 0; e < plan.edges.size(); ++e)
             edge_buffer_[e] = nodes_[plan.edges[e].from_block].outputs[plan.edges[e].from_port];
@@ -137,12 +153,13 @@ public:
                 progress = step(b) || progress;
                 if (nodes_[b].done) --remaining;
             }
-            if (!progress && remaining > 0) stalled();
+            if (!progress && remaining > 0 && !spill_waiting_branch()) stalled();
             if (hooks_.progress && (++rounds % 16 == 0 || remaining == 0))
                 hooks_.progress(result_.source_samples,
                                 total_known_ ? std::optional(total_) : std::nullopt);
         }
         report_missing_data();
+        report_spills();
         // Every block finished: only now do outputs appear under their names.
         for (OutputFile* file : published_) file->commit();
         return std::move(result_);
@@ -153,12 +170,43 @@ private:
     std::size_t available(std::size_t edge) {
         return static_cast<std::size_t>(input_buffer(edge).end_position() - read_pos_[edge]);
     }
+    // Samples a reader can be given in one span: the spilled ones and those in memory are apart.
+    std::size_t contiguous(std::size_t edge) {
+        const PortBuffer& buf = input_buffer(edge);
+        const std::uint64_t pos = read_pos_[edge];
+        return static_cast<std::size_t>((pos < buf.base ? buf.base : buf.end_position()) - pos);
+    }
+
+    InputWindow input_window(std::size_t edge, std::size_t count) {
+        PortBuffer& in = input_buffer(edge);
+        const std::uint64_t pos = read_pos_[edge];
+        if (pos >= in.base) {
+            const std::size_t offset = static_cast<std::size_t>(pos - in.base);
+            return {std::span<const double>(in.data.data() + offset, count),
+                    in.timed ? std::span<const double>(in.time.data() + offset, count)
+                             : std::span<const double>()};
+        }
+        EdgeCache& cache = edge_cache_[edge];
+        const std::size_t width = in.timed ? 2 : 1;
+        cache.records.resize(count * width);
+        in.spill->read(static_cast<std::size_t>(pos - in.spill_first), count, cache.records.data());
+        cache.data.resize(count);
+        if (in.timed) cache.time.resize(count);
+        for (std::size_t i = 0; i < count; ++i) {
+            cache.data[i] = cache.records[i * width];
+            if (in.timed) cache.time[i] = cache.records[i * width + 1];
+        }
+        return {std::span<const double>(cache.data.data(), count),
+                in.timed ? std::span<const double>(cache.time.data(), count)
+                         : std::span<const double>()};
+    }
 
     // Drops samples every reader has passed, then returns the free space.
     std::size_t make_room(PortBuffer& buf) {
         std::uint64_t keep_from = buf.end_position();
         for (std::size_t edge : buf.readers) keep_from = std::min(keep_from, read_pos_[edge]);
-        const std::size_t drop = static_cast<std::size_t>(keep_from - buf.base);
+        const std::size_t drop =
+            keep_from > buf.base ? static_cast<std::size_t>(keep_from - buf.base) : 0;
         if (drop > 0) {
             const std::size_t left = buf.size - drop;
             if (left > 0) {
@@ -274,7 +322,7 @@ private:
         const bool variable = spec.production == Production::variable;
         std::size_t avail = std::numeric_limits<std::size_t>::max();
         for (std::size_t edge : n.input_edges)
-            if (edge != none) avail = std::min(avail, available(edge));
+            if (edge != none) avail = std::min(avail, contiguous(edge));
         std::size_t count = std::min(avail, chunk_);
         const std::size_t room = output_room(n);
         std::size_t out_count = 0;
@@ -308,14 +356,10 @@ private:
                 ContextAccess::set_input(n.ctx, p, {}, {}, 0, true);
                 continue;
             }
-            PortBuffer& in = input_buffer(edge);
-            const std::size_t offset = static_cast<std::size_t>(read_pos_[edge] - in.base);
-            std::span<const double> data(in.data.data() + offset, count);
-            std::span<const double> time =
-                in.timed ? std::span<const double>(in.time.data() + offset, count)
-                         : std::span<const double>();
-            data = apply_input_policy(n, p, data, time, read_pos_[edge]);
-            ContextAccess::set_input(n.ctx, p, data, time, read_pos_[edge], end);
+            const InputWindow w = input_window(edge, count);
+            const std::span<const double> data =
+                apply_input_policy(n, p, w.data, w.time, read_pos_[edge]);
+            ContextAccess::set_input(n.ctx, p, data, w.time, read_pos_[edge], end);
         }
         bind_outputs(n, out_count, variable);
         ContextAccess::set_end_of_input(n.ctx, end);
@@ -356,18 +400,15 @@ private:
             }
             PortBuffer& in = input_buffer(edge);
             const std::size_t avail = available(edge);
-            const std::size_t count = std::min(avail, chunk_);
+            const std::size_t count = std::min(contiguous(edge), chunk_);
             const bool ended = in.ended && avail == count;
             all_ended = all_ended && ended;
             any_data = any_data || count > 0;
             given[p] = count;
-            const std::size_t offset = static_cast<std::size_t>(read_pos_[edge] - in.base);
-            std::span<const double> data(in.data.data() + offset, count);
-            std::span<const double> time =
-                in.timed ? std::span<const double>(in.time.data() + offset, count)
-                         : std::span<const double>();
-            data = apply_input_policy(n, p, data, time, read_pos_[edge]);
-            ContextAccess::set_input(n.ctx, p, data, time, read_pos_[edge], ended);
+            const InputWindow w = input_window(edge, count);
+            const std::span<const double> data =
+                apply_input_policy(n, p, w.data, w.time, read_pos_[edge]);
+            ContextAccess::set_input(n.ctx, p, data, w.time, read_pos_[edge], ended);
         }
         if (!any_data && !all_ended) return false;
         bind_outputs(n, out_count, true);
@@ -552,6 +593,64 @@ private:
         return result_.reports.back();
     }
 
+    // Nothing could move: a block that holds its output back (a zero-phase filter, any
+    // whole-record block) waits for input that another branch of the same source cannot take,
+    // because its reader waits for the held output. A full buffer moves to a spill file in the
+    // scratch folder, its writer goes on, and its readers read it back in order: memory stays
+    // bounded whatever the recording's length. The buffer chosen is the one whose readers are
+    // furthest apart (one took it all, one waits), else the one nearest the join (the latest
+    // writer in execution order). False when no buffer is full.
+    bool spill_waiting_branch() {
+        PortBuffer* chosen = nullptr;
+        std::uint64_t chosen_spread = 0;
+        for (PortBuffer& buf : buffers_) {
+            if (nodes_[buf.block].done || buf.readers.empty() || buf.size == 0) continue;
+            if (make_room(buf) >= chunk_) continue;
+            std::uint64_t lo = buf.end_position(), hi = buf.base;
+            for (std::size_t edge : buf.readers) {
+                lo = std::min(lo, read_pos_[edge]);
+                hi = std::max(hi, read_pos_[edge]);
+            }
+            const std::uint64_t spread = hi > lo ? hi - lo : 0;
+            if (!chosen || spread > chosen_spread ||
+                (spread == chosen_spread && buf.block >= chosen->block)) {
+                chosen = &buf;
+                chosen_spread = spread;
+            }
+        }
+        if (!chosen) return false;
+        PortBuffer& buf = *chosen;
+        const std::size_t width = buf.timed ? 2 : 1;
+        if (!buf.spill) {
+            buf.spill = std::make_unique<estimation::SpillFile>(plan_.scratch_dir, width);
+            buf.spill_first = buf.base;
+        }
+        SampleVector& records = spill_scratch_;
+        records.resize(buf.size * width);
+        for (std::size_t i = 0; i < buf.size; ++i) {
+            records[i * width] = buf.data[i];
+            if (buf.timed) records[i * width + 1] = buf.time[i];
+        }
+        buf.spill->append(buf.size, records.data());
+        buf.spilled += buf.size;
+        buf.base += buf.size;
+        buf.size = 0;
+        return true;
+    }
+
+    void report_spills() {
+        for (const PortBuffer& buf : buffers_) {
+            if (buf.spilled == 0) continue;
+            std::string waiting;
+            for (std::size_t edge : plan_.blocks[buf.block].output_edges[buf.port])
+                waiting += (waiting.empty() ? "'" : ", '") +
+                           plan_.blocks[plan_.edges[edge].to_block].name + "'";
+            result_.notes.push_back("'" + stream_name(buf) + "': " + std::to_string(buf.spilled) +
+                                    " samples waited in a scratch file for " + waiting +
+                                    " (a block on another branch held its output back)");
+        }
+    }
+
     [[noreturn]] void stalled() {
         std::string waiting;
         for (const Node& n : nodes_)
@@ -569,6 +668,8 @@ private:
     std::vector<std::size_t> edge_buffer_; // buffer each edge reads
     std::vector<std::size_t> sources_;
     std::vector<std::size_t> given_scratch_;
+    std::vector<EdgeCache> edge_cache_; // readers behind a spilled buffer
+    SampleVector spill_scratch_;
     std::uint64_t total_ = 0;
     bool total_known_ = true;
     RunResult result_;

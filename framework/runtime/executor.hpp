@@ -1,8 +1,10 @@
 // Runs a plan: one thread, blocks in topological order, chunks of at most chunk_size samples.
 // Every output port has one buffer that all its consumers read in place (zero-copy fan-out);
 // buffers hold at most two chunks, so memory is bounded by chunk size x edges whatever the
-// recording's length. The partition into chunks never changes the numbers a correct block
-// computes, so results are bit-identical for any chunk size.
+// recording's length. When a branch must wait for a block that holds its output back (a
+// zero-phase filter joined with its own input), the waiting buffer spills to a scratch file. The
+// partition into chunks never changes the numbers a correct block computes, so results are
+// bit-identical for any chunk size.
 #pragma once
 
 #include "runtime/missing_data.hpp"
@@ -27,6 +29,8 @@ struct RunResult {
     /// Every block input that met missing samples, in execution order (also as figures
     /// "port.missing_samples" etc. in the block's report).
     std::vector<MissingDataReport> missing;
+    /// What the runtime did that a user should know (a branch spilled to disk), one line each.
+    std::vector<std::string> notes;
 };
 
 struct ExecutionHooks {

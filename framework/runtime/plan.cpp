@@ -13,6 +13,7 @@
 
 #include <cctype>
 #include <cmath>
+#include <cstdlib>
 #include <deque>
 #include <map>
 
@@ -174,6 +175,27 @@ std::vector<PortSpec> effective_ports(const BlockSpec& spec, const Parameters& p
     }
     return ports;
 }
+
+namespace {
+
+// Where whole-record blocks and the executor spill: --scratch or TMPDIR, checked here so that a
+// bad TMPDIR is one clear error before anything runs, not a library message in the middle.
+fs::path scratch_folder(const PlanOptions& options, Diagnostics& out) {
+    fs::path dir = options.scratch_dir;
+    std::string origin = "the scratch folder";
+    if (dir.empty()) {
+        const char* tmpdir = std::getenv("TMPDIR");
+        dir = tmpdir && *tmpdir ? fs::path(tmpdir) : fs::path("/tmp");
+        origin = tmpdir && *tmpdir ? "TMPDIR" : "the temporary folder";
+    }
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec))
+        out.error({}, origin + " '" + printable(dir.string()) + "' is not an existing folder",
+                  "set TMPDIR to an existing, writable folder (or unset it for /tmp)");
+    return dir;
+}
+
+} // namespace
 
 Plan build_plan(GraphDocument document, const PluginRegistry& registry,
                 const PlanOptions& options) {
@@ -378,8 +400,8 @@ Plan build_plan(GraphDocument document, const PluginRegistry& registry,
     // Start every block in order; a block whose upstream failed is not started (its inputs are
     // unknown), but independent branches still report their own errors.
     std::vector<bool> usable(plan.blocks.size(), false);
-    const fs::path scratch =
-        options.scratch_dir.empty() ? fs::temp_directory_path() : options.scratch_dir;
+    const fs::path scratch = scratch_folder(options, out);
+    plan.scratch_dir = scratch;
     for (std::size_t i = 0; i < plan.blocks.size(); ++i) {
         PlannedBlock& b = plan.blocks[i];
         const BlockSpec& spec = b.spec();

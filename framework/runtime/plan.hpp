@@ -62,6 +62,7 @@ struct Plan {
     std::size_t chunk_size = default_chunk_size;
     std::string provenance;      ///< one line of JSON
     bool strict_missing = false; ///< --strict or graph.strict_missing
+    std::filesystem::path scratch_dir; ///< where blocks and the executor spill to disk
 };
 
 /// Checks everything, reporting all errors at once through GraphError.

@@ -158,6 +158,159 @@ time = false
     CHECK(rows[58][0] == doctest::Approx(0.29).scale(0));
 }
 
+// x - reverse(x): the branch straight from the source waits for the whole record; before the
+// executor spilled it, any recording of two chunks or more stalled.
+const char* joined_with_own_input = R"([graph]
+connections = [
+  "sig.out -> sum.a", "noise.out -> sum.b",
+  "sum.out -> rev.in", "sum.out -> d.a", "rev.out -> d.b",
+  "sum.out -> z.a", "rev.out -> z.b",
+  "sum.out -> file.raw", "d.out -> file.diff", "z.out -> zfile.x",
+]
+[blocks.sig]
+type = "sine"
+samples = 10007
+frequency_hz = 3.0
+[blocks.noise]
+type = "white_noise"
+samples = 10007
+seed = 3
+[blocks.sum]
+type = "add"
+[blocks.rev]
+type = "reverse"
+[blocks.d]
+type = "subtract"
+[blocks.z]
+type = "zip"
+[blocks.file]
+type = "csv_sink"
+path = "diff.csv"
+columns = ["raw", "diff"]
+[blocks.zfile]
+type = "csv_sink"
+path = "zip.csv"
+columns = ["x"]
+time = false
+)";
+
+TEST_CASE("a branch that waits for a whole-record block spills to disk, same samples any chunk") {
+    std::vector<std::string> diffs, zips;
+    for (std::size_t chunk : {1u, 7u, 256u, 4096u, 20000u}) {
+        CAPTURE(chunk);
+        const auto dir = temp_folder();
+        const GraphOutcome o = run_graph(joined_with_own_input, {}, chunk, false, dir);
+        REQUIRE_MESSAGE(o.valid, o.diagnostics.format());
+        REQUIRE_MESSAGE(o.error.empty(), o.error);
+        const auto rows = read_csv_numbers(dir / "diff.csv");
+        REQUIRE(rows.size() == 10007);
+        for (std::size_t i = 0; i < rows.size(); i += 89)
+            CHECK(rows[i][2] == rows[i][1] - rows[rows.size() - 1 - i][1]);
+        const auto zipped = read_csv_numbers(dir / "zip.csv");
+        REQUIRE(zipped.size() == 2 * 10007);
+        for (std::size_t i = 0; i < rows.size(); i += 97) {
+            CHECK(zipped[2 * i][0] == rows[i][1]);
+            CHECK(zipped[2 * i + 1][0] == rows[rows.size() - 1 - i][1]);
+        }
+        diffs.push_back(slurp(dir / "diff.csv"));
+        zips.push_back(slurp(dir / "zip.csv"));
+        // A record that fits in the buffers never waits on disk; a longer one says it did.
+        if (chunk >= 10007) {
+            CHECK(o.result.notes.empty());
+        } else {
+            REQUIRE(!o.result.notes.empty());
+            CHECK(o.result.notes[0].find("'sum.out'") != std::string::npos);
+        }
+    }
+    for (std::size_t i = 1; i < diffs.size(); ++i) {
+        CHECK(diffs[i] == diffs[0]);
+        CHECK(zips[i] == zips[0]);
+    }
+}
+
+TEST_CASE("x - filtfilt(x) runs, and its filtfilt equals the filter run alone") {
+    const std::string source = R"(
+[blocks.x]
+type = "white_noise"
+std_dev = 1.0
+sample_rate_hz = 100.0
+samples = 30011
+seed = 5
+[blocks.lp]
+type = "butterworth"
+cutoff_hz = 5.0
+zero_phase = true
+)";
+    const auto joined = temp_folder(), alone = temp_folder();
+    const GraphOutcome o = run_graph(R"([graph]
+connections = ["x -> lp -> d.b", "x -> d.a", "x -> f.raw", "lp -> f.low", "d -> f.high"]
+[blocks.d]
+type = "subtract"
+[blocks.f]
+type = "csv_sink"
+path = "split.csv"
+columns = ["raw", "low", "high"]
+)" + source,
+                                     {}, 1000, false, joined);
+    REQUIRE_MESSAGE(o.error.empty(), o.error);
+    const GraphOutcome a = run_graph(R"([graph]
+connections = ["x -> lp -> f.low"]
+[blocks.f]
+type = "csv_sink"
+path = "low.csv"
+columns = ["low"]
+)" + source,
+                                     {}, 1000, false, alone);
+    REQUIRE_MESSAGE(a.error.empty(), a.error);
+    const auto rows = read_csv_numbers(joined / "split.csv");
+    const auto low = read_csv_numbers(alone / "low.csv");
+    REQUIRE(rows.size() == 30011);
+    REQUIRE(low.size() == rows.size());
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+        CHECK(rows[i][2] == low[i][1]);
+        CHECK(rows[i][3] == rows[i][1] - rows[i][2]);
+    }
+}
+
+TEST_CASE("an irregular stream spills its timestamps with its samples") {
+    const auto dir = temp_folder();
+    std::string csv = "t,x\n";
+    double t = 0;
+    for (int i = 0; i < 3000; ++i) {
+        t += 0.01 + 0.003 * (i % 7);
+        csv += std::to_string(t) + "," + std::to_string(i * 0.5 - 100) + "\n";
+    }
+    write_file(dir / "irregular.csv", csv);
+    const GraphOutcome o = run_graph(R"([graph]
+connections = ["src.x -> rev.in", "src.x -> d.a", "rev.out -> d.b", "src.x -> f.raw",
+               "d.out -> f.diff"]
+[blocks.src]
+type = "csv_source"
+path = "irregular.csv"
+columns = ["x"]
+time_column = "t"
+[blocks.rev]
+type = "reverse"
+[blocks.d]
+type = "subtract"
+[blocks.f]
+type = "csv_sink"
+path = "out.csv"
+columns = ["raw", "diff"]
+)",
+                                     {}, 100, false, dir);
+    REQUIRE_MESSAGE(o.valid, o.diagnostics.format());
+    REQUIRE_MESSAGE(o.error.empty(), o.error);
+    CHECK(!o.result.notes.empty());
+    const auto in = read_csv_numbers(dir / "irregular.csv");
+    const auto rows = read_csv_numbers(dir / "out.csv");
+    REQUIRE(rows.size() == 3000);
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+        CHECK(rows[i][0] == in[i][0]);
+        CHECK(rows[i][2] == in[i][1] - in[rows.size() - 1 - i][1]);
+    }
+}
+
 TEST_CASE("a block that makes no progress stops the run with its name") {
     const GraphOutcome o =
         run_graph("[graph]\nconnections=[\"s -> n\"]\n[blocks.s]\ntype=\"stuck\"\n"

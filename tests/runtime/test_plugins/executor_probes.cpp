@@ -69,20 +69,25 @@ public:
             .variable_production();
     }
     void start(StartContext&) override {}
+    // On an irregular stream the samples keep their times in order (only the values reverse).
     void process(ProcessContext& ctx) override {
         for (double v : ctx.in(0)) kept_.push_back(v);
+        for (double t : ctx.in_time(0)) times_.push_back(t);
         if (!ctx.end_of_input()) return;
         const std::size_t n = std::min(ctx.out(0).size(), kept_.size());
         for (std::size_t i = 0; i < n; ++i) {
             ctx.out(0)[i] = kept_.back();
             kept_.pop_back();
+            if (!ctx.out_time(0).empty()) ctx.out_time(0)[i] = times_[emitted_ + i];
         }
+        emitted_ += n;
         ctx.produce(0, n);
         if (kept_.empty()) ctx.finish_stream();
     }
 
 private:
-    std::vector<double> kept_;
+    std::vector<double> kept_, times_;
+    std::size_t emitted_ = 0;
 };
 
 /// Interleaves its two inputs independently: a, b, a, b... as long as both have data.
@@ -105,7 +110,10 @@ public:
         ctx.consume(0, n);
         ctx.consume(1, n);
         ctx.produce(0, 2 * n);
-        if (n == 0 && (ctx.in_ended(0) || ctx.in_ended(1))) ctx.finish_stream();
+        // Ends when an input has ended with nothing left, not when the output was short of room.
+        if ((ctx.in_ended(0) && ctx.in(0).size() == n) ||
+            (ctx.in_ended(1) && ctx.in(1).size() == n))
+            ctx.finish_stream();
     }
 };
 
