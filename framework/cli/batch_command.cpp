@@ -175,6 +175,8 @@ CLI::App* add_batch_command(CLI::App& app, BatchOptions& o) {
     cmd->add_flag("--quiet,-q", o.quiet, "No progress and no table");
     cmd->add_flag("--strict", o.strict,
                   "Make any missing (NaN) sample an error in every run (as graph.strict_missing)");
+    cmd->add_flag("--allow-outside-out", o.outputs_anywhere,
+                  "Let output paths be absolute or leave each run's folder through '..'");
     return cmd;
 }
 
@@ -195,6 +197,7 @@ int run_batch_command(const BatchOptions& o, runtime::PluginRegistry& registry,
     request.threads = o.threads ? o.threads : std::max(1u, std::thread::hardware_concurrency());
     request.resume = o.resume;
     request.strict_missing = o.strict;
+    request.outputs_anywhere = o.outputs_anywhere;
 
     const auto items = runtime::plan_batch(request); // the same on every rank
     fs::create_directories(request.output_dir);

@@ -27,7 +27,8 @@ struct BatchOptions {
     bool resume = false;
     bool quiet = false;
     bool strict = false;
-    bool graph_plugins = true; ///< false: --no-graph-plugins
+    bool outputs_anywhere = false; ///< --allow-outside-out
+    bool graph_plugins = true;     ///< false: --no-graph-plugins
 };
 
 CLI::App* add_batch_command(CLI::App& app, BatchOptions& options);

@@ -3,6 +3,7 @@
 // 130 interrupted.
 #include "analysis_commands.hpp"
 #include "batch_command.hpp"
+#include "interrupt_watchdog.hpp"
 #include "runtime/executor.hpp"
 #ifdef SENSORFLOW_WITH_MPI
 #include "runtime/batch_mpi.hpp"
@@ -27,9 +28,6 @@ namespace {
 enum ExitCode { ok = 0, run_failed = 1, usage_error = 2, invalid_graph = 3, interrupted = 130 };
 
 std::atomic<bool> stop_requested{false};
-extern "C" void on_signal(int) {
-    stop_requested.store(true);
-}
 
 struct CommonOptions {
     std::vector<std::string> plugin_paths;
@@ -39,6 +37,7 @@ struct CommonOptions {
     std::string output_dir = ".";
     std::string graph;
     bool strict = false;
+    bool outputs_anywhere = false;
 };
 
 void add_graph_options(CLI::App& cmd, CommonOptions& o) {
@@ -51,6 +50,9 @@ void add_graph_options(CLI::App& cmd, CommonOptions& o) {
     cmd.add_option("--out,-o", o.output_dir, "Folder that relative output paths are written to");
     cmd.add_flag("--strict", o.strict,
                  "Make any missing (NaN) sample in any stream an error (as graph.strict_missing)");
+    cmd.add_flag("--allow-outside-out", o.outputs_anywhere,
+                 "Let output paths be absolute or leave --out through '..' (off: a graph file "
+                 "cannot replace files elsewhere)");
 }
 
 std::vector<fs::path> to_paths(const std::vector<std::string>& v) {
@@ -69,6 +71,7 @@ rt::GraphRequest request_from(const CommonOptions& o, bool dry_run) {
     r.options.output_dir = o.output_dir;
     r.options.dry_run = dry_run;
     r.options.strict_missing = o.strict;
+    r.options.outputs_anywhere = o.outputs_anywhere;
     return r;
 }
 
@@ -96,7 +99,8 @@ void print_reports(const rt::RunResult& result) {
 
 namespace {
 int run_command(int argc, char** argv);
-}
+int report_failure();
+} // namespace
 
 int main(int argc, char** argv) {
 #ifdef SENSORFLOW_WITH_MPI
@@ -165,8 +169,10 @@ int run_command(int argc, char** argv) {
         return code == 0 ? ok : usage_error;
     }
 
-    std::signal(SIGINT, on_signal);
-    std::signal(SIGTERM, on_signal);
+    sensorflow::cli::install_interrupt_handling(stop_requested);
+    // A file-size limit (ulimit -f) then fails a write with EFBIG, reported like a full disk,
+    // instead of killing the process with its outputs half-made.
+    std::signal(SIGXFSZ, SIG_IGN);
 
     rt::PluginRegistry registry;
     rt::load_plugins(registry, to_paths(plugin_paths));
@@ -232,6 +238,22 @@ int run_command(int argc, char** argv) {
             print_missing_data(result);
             return ok;
         }
+    } catch (...) {
+        // An interrupted system call (opening a FIFO, reading a pipe) fails with EINTR; what
+        // the user sees is the interrupt, not that failure.
+        if (stop_requested.load()) {
+            std::cerr << "interrupted; no partial output was kept\n";
+            return interrupted;
+        }
+        return report_failure();
+    }
+    return ok;
+}
+
+// The message and exit code of the exception being handled.
+int report_failure() {
+    try {
+        throw;
     } catch (const rt::GraphError& e) {
         std::cerr << e.what();
         std::cerr << e.diagnostics().size() << " error(s); nothing was run\n";
@@ -246,7 +268,9 @@ int run_command(int argc, char** argv) {
         std::cerr << "error: " << rt::printable(e.what())
                   << "\nthe run failed; no partial output was kept\n";
         return run_failed;
+    } catch (...) {
+        std::cerr << "error: unknown failure\nthe run failed; no partial output was kept\n";
+        return run_failed;
     }
-    return ok;
 }
 } // namespace

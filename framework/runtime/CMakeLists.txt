@@ -10,7 +10,9 @@ add_library(sensorflow_runtime STATIC
   plan.cpp
   plan_text.cpp
   plugin_registry.cpp
+  output_commit.cpp
   session.cpp
+  stale_outputs.cpp
   batch.cpp
   toml_value.cpp)
 add_library(sensorflow::runtime ALIAS sensorflow_runtime)

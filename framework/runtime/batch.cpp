@@ -1,5 +1,7 @@
 #include "runtime/batch.hpp"
 
+#include "runtime/output_commit.hpp"
+
 #include <sensorflow/output_file.hpp>
 #include <sensorflow/version.hpp>
 
@@ -87,7 +89,8 @@ void write_provenance(const fs::path& file, const std::string& key, const ItemRe
     for (const auto& [name, value] : result.figures)
         out.write(detail::quote_toml(name) + " = " +
                   (std::isfinite(value) ? detail::format_real(value) : "nan") + "\n");
-    out.commit();
+    OutputFile* marker = &out;
+    publish_outputs(std::span<OutputFile* const>(&marker, 1));
 }
 
 } // namespace
@@ -226,6 +229,7 @@ ItemResult run_item(const BatchRequest& request, const WorkItem& item,
     for (const auto& [p, v] : item.sweep_values) graph.options.overrides.push_back(p + "=" + v);
     graph.options.chunk_size = request.chunk_size;
     graph.options.strict_missing = request.strict_missing;
+    graph.options.outputs_anywhere = request.outputs_anywhere;
     graph.options.output_dir = item.output_dir;
 
     const auto start = std::chrono::steady_clock::now();
@@ -359,8 +363,8 @@ void write_summary(const BatchRequest& request, const std::vector<WorkItem>& ite
         json.write(obj + (i + 1 < items.size() ? ",\n" : "\n"));
     }
     json.write("]\n");
-    csv.commit();
-    json.commit();
+    OutputFile* both[] = {&csv, &json};
+    publish_outputs(both);
 }
 
 std::string summary_table(const std::vector<WorkItem>& items,

@@ -42,7 +42,8 @@ struct BatchRequest {
     std::optional<std::size_t> chunk_size;
     unsigned threads = 1;
     bool resume = false;
-    bool strict_missing = false; ///< --strict: any missing sample fails a run
+    bool strict_missing = false;   ///< --strict: any missing sample fails a run
+    bool outputs_anywhere = false; ///< --allow-outside-out
 };
 
 /// One run: an input crossed with a grid point.

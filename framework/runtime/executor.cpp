@@ -2,6 +2,8 @@
 
 #include "runtime/context_access.hpp"
 #include "runtime/missing_data.hpp"
+#include "runtime/output_commit.hpp"
+#include "runtime/stale_outputs.hpp"
 
 #include <sensorflow/estimation/spill_file.hpp>
 
@@ -143,6 +145,7 @@ public:
     }
 
     RunResult run() {
+        result_.notes = remove_stale_temporaries(plan_);
         std::size_t remaining = nodes_.size();
         std::size_t rounds = 0;
         while (remaining > 0) {
@@ -161,7 +164,7 @@ public:
         report_missing_data();
         report_spills();
         // Every block finished: only now do outputs appear under their names.
-        for (OutputFile* file : published_) file->commit();
+        publish_outputs(published_);
         return std::move(result_);
     }
 

@@ -7,12 +7,51 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
 namespace sensorflow::runtime {
 
 namespace fs = std::filesystem;
+
+namespace {
+
+// A graph or parameter file is text of human size: a device (/dev/zero), a FIFO that never ends
+// or a data file given by mistake stops being read at this size instead of filling memory.
+constexpr std::size_t max_graph_file_bytes = 16u << 20;
+
+std::optional<std::string> read_graph_text(const fs::path& file, const SourceLocation& where,
+                                           Diagnostics& out) {
+    std::error_code ec;
+    if (fs::is_directory(file, ec)) {
+        out.error(where, "'" + file.string() + "' is a folder, not a TOML file",
+                  "give the path of a .toml file");
+        return std::nullopt;
+    }
+    std::ifstream in(file, std::ios::binary);
+    if (!in) {
+        out.error(where, "cannot read '" + file.string() + "': " + std::strerror(errno));
+        return std::nullopt;
+    }
+    std::string text;
+    char buf[65536];
+    while (in.read(buf, sizeof buf) || in.gcount() > 0) {
+        text.append(buf, static_cast<std::size_t>(in.gcount()));
+        if (text.size() > max_graph_file_bytes) {
+            out.error(where,
+                      "'" + file.string() + "' is longer than " +
+                          std::to_string(max_graph_file_bytes >> 20) +
+                          " MiB: not a graph or parameter file",
+                      "give the .toml file (data files are read by source blocks)");
+            return std::nullopt;
+        }
+    }
+    return text;
+}
+
+} // namespace
 
 namespace {
 
@@ -268,14 +307,9 @@ GraphDocument load_graph_document(const fs::path& file, Diagnostics& out) {
                   "give the path of a .toml file");
         return {};
     }
-    std::ifstream in(file, std::ios::binary);
-    if (!in) {
-        out.error({file.string(), 0, 0}, "cannot read the graph file (permission denied?)");
-        return {};
-    }
-    std::ostringstream text;
-    text << in.rdbuf();
-    return parse_graph_document(text.str(), file, out);
+    const std::optional<std::string> text = read_graph_text(file, {file.string(), 0, 0}, out);
+    if (!text) return {};
+    return parse_graph_document(*text, file, out);
 }
 
 namespace {
@@ -324,19 +358,18 @@ std::vector<std::string> block_names(const GraphDocument& doc) {
 void merge_fragment(GraphDocument& doc, const fs::path& path, const SourceLocation& named_at,
                     Diagnostics& out) {
     std::error_code ec;
-    if (!fs::is_regular_file(path, ec)) {
+    if (!fs::exists(path, ec)) {
         out.error(named_at, "included file '" + path.string() + "' not found",
                   "it is written by the graph that computes these parameters (a calibration or "
                   "identification graph): run that graph first");
         return;
     }
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream text;
-    text << in.rdbuf();
+    const std::optional<std::string> text = read_graph_text(path, named_at, out);
+    if (!text) return;
     const std::string name = path.string();
     toml::table root;
     try {
-        root = toml::parse(text.str(), name);
+        root = toml::parse(*text, name);
     } catch (const toml::parse_error& e) {
         out.error(location_of(e.source(), name), "malformed TOML: " + std::string(e.description()));
         return;

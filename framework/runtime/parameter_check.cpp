@@ -11,6 +11,14 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// Lexically, after making both absolute: a symbolic link inside `folder` may still lead out.
+bool inside(const fs::path& path, const fs::path& folder) {
+    std::error_code ec;
+    const fs::path rel = fs::absolute(path, ec).lexically_normal().lexically_relative(
+        fs::absolute(folder, ec).lexically_normal());
+    return !rel.empty() && *rel.begin() != ".." && rel != ".";
+}
+
 std::string kind_hint(ParamType type) {
     switch (type) {
     case ParamType::boolean:
@@ -166,6 +174,13 @@ std::optional<ResolvedParameters> check_parameters(const BlockEntry& entry, cons
                     path = (given.relative_to.empty() ? bases.graph_dir : given.relative_to) / path;
             }
             path = path.lexically_normal();
+            if (p->type == ParamType::output_path && !bases.outputs_anywhere &&
+                !inside(path, bases.output_dir))
+                out.error(value.where(),
+                          entry.name + "." + p->name + " = '" + value.as_string() +
+                              "' would be written outside the output folder '" +
+                              bases.output_dir.string() + "'",
+                          "give a path relative to --out, or run with --allow-outside-out");
             if (p->type == ParamType::input_path) {
                 std::error_code ec;
                 if (!fs::exists(path, ec))

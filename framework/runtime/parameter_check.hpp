@@ -21,6 +21,8 @@ struct ResolvedParameters {
 struct PathBases {
     std::filesystem::path graph_dir;  ///< relative input paths written in the file
     std::filesystem::path output_dir; ///< relative output paths
+    /// Output paths may leave output_dir (absolute, or through ".."): --allow-outside-out.
+    bool outputs_anywhere = false;
 };
 
 /// Returns nothing when any parameter is wrong (the reasons are in `out`).

@@ -223,7 +223,8 @@ Plan build_plan(GraphDocument document, const PluginRegistry& registry,
     }
 
     // Block types and parameters.
-    const PathBases bases{document.file.parent_path(), options.output_dir};
+    const PathBases bases{document.file.parent_path(), options.output_dir,
+                          options.outputs_anywhere};
     std::vector<Candidate> candidates;
     std::map<std::string, std::size_t> index_of;
     const std::vector<std::string> types = registry.block_types();

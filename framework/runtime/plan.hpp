@@ -23,6 +23,10 @@ struct PlanOptions {
     std::filesystem::path scratch_dir;      ///< for whole-record blocks; default: system temp
     bool dry_run = false;                   ///< start blocks without letting them open files
     bool strict_missing = false; ///< --strict: any missing sample in any stream fails the run
+    /// --allow-outside-out: output paths may be absolute or leave output_dir through "..".
+    /// Off by default, so a graph (which anyone may have written) cannot replace files
+    /// elsewhere.
+    bool outputs_anywhere = false;
 };
 
 inline constexpr std::size_t default_chunk_size = 4096;
@@ -60,8 +64,8 @@ struct Plan {
     std::vector<PlannedBlock> blocks; ///< in execution (topological) order
     std::vector<PlannedEdge> edges;
     std::size_t chunk_size = default_chunk_size;
-    std::string provenance;      ///< one line of JSON
-    bool strict_missing = false; ///< --strict or graph.strict_missing
+    std::string provenance;            ///< one line of JSON
+    bool strict_missing = false;       ///< --strict or graph.strict_missing
     std::filesystem::path scratch_dir; ///< where blocks and the executor spill to disk
 };
 

@@ -89,7 +89,8 @@ expect 3 "the graph has no blocks" -- "$sf" run "$work/empty.toml"
 expect 3 "chunk size must be between 1" -- "$sf" run "$demo" --chunk-size 0 --out "$work/c0"
 expect 3 "sample_rate_hz = -100.0 is out of range" -- "$sf" run "$demo" --set signal.sample_rate_hz=-100.0
 expect 3 "did you mean 'amplitude'" -- "$sf" run "$demo" --set signal.amplitud=1
-expect 3 "output '.*' is a directory" -- "$sf" run "$demo" --set "file.path=$work"
+mkdir -p "$work/outdir/taken"
+expect 3 "output '.*' is a directory" -- "$sf" run "$demo" --out "$work/outdir" --set "file.path=taken"
 
 # Bad data: exit 1, nothing half-written.
 printf 'time,x\n0,1\n1,2\n2,3\n3,' >"$work/truncated.csv"
