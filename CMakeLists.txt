@@ -27,6 +27,8 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED COMPONENTS filesystem)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
+# Every JSON output goes through one library (valid JSON whatever a string holds).
+find_package(nlohmann_json 3.10 REQUIRED)
 
 if(SENSORFLOW_SANITIZE)
   # -O1 is AddressSanitizer's recommended level: at -O0 the Eigen-heavy tests run about ten times

@@ -5,7 +5,8 @@ set_target_properties(sensorflow_sdk PROPERTIES EXPORT_NAME sdk)
 target_include_directories(sensorflow_sdk INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(sensorflow_sdk INTERFACE Eigen3::Eigen Boost::headers)
+target_link_libraries(sensorflow_sdk INTERFACE Eigen3::Eigen Boost::headers
+                      nlohmann_json::nlohmann_json)
 target_compile_features(sensorflow_sdk INTERFACE cxx_std_20)
 
 add_subdirectory(estimation)

@@ -2,6 +2,7 @@
 
 #include "runtime/output_commit.hpp"
 
+#include <sensorflow/json.hpp>
 #include <sensorflow/output_file.hpp>
 #include <sensorflow/version.hpp>
 
@@ -41,19 +42,6 @@ std::string csv_field(const std::string& s) {
     if (s.find_first_of(",\"\n") == std::string::npos) return s;
     std::string out = "\"";
     for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
-    return out + "\"";
-}
-
-std::string json_string(const std::string& s) {
-    std::string out = "\"";
-    for (char c : s) {
-        if (c == '"' || c == '\\') out += '\\';
-        if (c == '\n') {
-            out += "\\n";
-            continue;
-        }
-        out += c;
-    }
     return out + "\"";
 }
 
@@ -320,49 +308,45 @@ void write_summary(const BatchRequest& request, const std::vector<WorkItem>& ite
     header += ",status,resumed,seconds,samples,output_dir";
     for (const auto& c : figure_columns) header += "," + csv_field(c);
     csv.write(header + ",error\n");
-    json.write("[\n");
+    Json runs = Json::array();
     for (std::size_t i = 0; i < items.size(); ++i) {
         const WorkItem& item = items[i];
         const ItemResult& r = results[i];
         std::string row = csv_field(item.input.string());
-        std::string obj = "  {\"input\": " + json_string(item.input.string());
+        Json run = {{"input", item.input.string()}};
         for (const auto& c : sweep_columns) {
             std::string v;
             for (const auto& [p, value] : item.sweep_values)
                 if (p == c) v = value;
             row += "," + csv_field(v);
-            obj += ", " + json_string(c) + ": " + json_string(v);
+            run[c] = v;
         }
         const bool resumed = r.status == ItemStatus::skipped;
         row += std::string(",") + outcome_name(r.status) + "," + (resumed ? "true" : "false") +
                "," + number(r.seconds) + "," + std::to_string(r.samples) + "," +
                csv_field(item.output_dir.string());
-        obj += std::string(", \"status\": \"") + outcome_name(r.status) +
-               "\", \"resumed\": " + (resumed ? "true" : "false") +
-               ", \"seconds\": " + number(r.seconds) +
-               ", \"samples\": " + std::to_string(r.samples) +
-               ", \"output_dir\": " + json_string(item.output_dir.string()) + ", \"figures\": {";
-        bool first = true;
+        run["status"] = outcome_name(r.status);
+        run["resumed"] = resumed;
+        set_number(run, "seconds", r.seconds);
+        run["samples"] = r.samples;
+        run["output_dir"] = item.output_dir.string();
+        Json figures = Json::object();
         for (const auto& c : figure_columns) {
-            double v = std::nan("");
-            for (const auto& [name, value] : r.figures)
-                if (name == c) v = value;
+            const auto found = std::find_if(r.figures.begin(), r.figures.end(),
+                                            [&](const auto& f) { return f.first == c; });
+            const double v = found == r.figures.end() ? std::nan("") : found->second;
             row += "," + (std::isfinite(v) ? detail::format_real(v) : std::string());
-            if (std::isfinite(v)) {
-                obj +=
-                    std::string(first ? "" : ", ") + json_string(c) + ": " + detail::format_real(v);
-                first = false;
-            }
+            if (found != r.figures.end()) set_number(figures, c, v);
         }
+        run["figures"] = std::move(figures);
         std::string one_line_error = r.error;
         for (char& c : one_line_error)
             if (c == '\n') c = ' ';
         csv.write(row + "," + csv_field(one_line_error) + "\n");
-        obj +=
-            "}, \"error\": " + (r.error.empty() ? std::string("null") : json_string(r.error)) + "}";
-        json.write(obj + (i + 1 < items.size() ? ",\n" : "\n"));
+        run["error"] = r.error.empty() ? Json(nullptr) : Json(r.error);
+        runs.push_back(std::move(run));
     }
-    json.write("]\n");
+    json.write(json_text(runs));
     OutputFile* both[] = {&csv, &json};
     publish_outputs(both);
 }

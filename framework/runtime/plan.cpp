@@ -5,6 +5,7 @@
 #include "runtime/nearest_name.hpp"
 #include "runtime/parameter_check.hpp"
 
+#include <sensorflow/json.hpp>
 #include <sensorflow/version.hpp>
 
 #include <boost/graph/adjacency_list.hpp>
@@ -110,37 +111,20 @@ std::optional<std::size_t> resolve_port(const PortRef& ref, const Candidate& blo
     return std::nullopt;
 }
 
-std::string json_escape(const std::string& s) {
-    std::string out;
-    for (char c : s) {
-        if (c == '"' || c == '\\') out += '\\';
-        if (static_cast<unsigned char>(c) < 0x20) {
-            char buf[8];
-            std::snprintf(buf, sizeof buf, "\\u%04x", c);
-            out += buf;
-            continue;
-        }
-        out += c;
-    }
-    return out;
-}
-
 std::string make_provenance(const GraphDocument& doc, const std::vector<PlannedBlock>& blocks,
                             const PlanOptions& options) {
-    std::string json = "{\"sensorflow\":\"" + std::string(sdk_version) + "\",\"graph\":\"" +
-                       json_escape(doc.file.string()) + "\",\"graph_hash\":\"" + doc.content_hash +
-                       "\",\"overrides\":[";
-    for (std::size_t i = 0; i < options.overrides.size(); ++i)
-        json += (i ? ",\"" : "\"") + json_escape(options.overrides[i]) + "\"";
-    json += "],\"parameters\":{";
-    for (std::size_t b = 0; b < blocks.size(); ++b) {
-        json += (b ? ",\"" : "\"") + json_escape(blocks[b].name) + "\":{\"type\":\"" +
-                json_escape(blocks[b].spec().type) + "\"";
-        for (const auto& [k, v] : blocks[b].params.all())
-            json += ",\"" + json_escape(k) + "\":\"" + json_escape(v.to_toml()) + "\"";
-        json += "}";
+    Json parameters = Json::object();
+    for (const PlannedBlock& b : blocks) {
+        Json block = {{"type", b.spec().type}};
+        for (const auto& [k, v] : b.params.all()) block[k] = v.to_toml();
+        parameters[b.name] = std::move(block);
     }
-    return json + "}}";
+    const Json provenance = {{"sensorflow", sdk_version},
+                             {"graph", doc.file.string()},
+                             {"graph_hash", doc.content_hash},
+                             {"overrides", options.overrides},
+                             {"parameters", std::move(parameters)}};
+    return provenance.dump(-1, ' ', false, Json::error_handler_t::replace);
 }
 
 std::string port_identifier(std::string name) {

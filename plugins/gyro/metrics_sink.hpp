@@ -29,6 +29,7 @@
 #include "step_response.hpp"
 #include "window_statistics.hpp"
 
+#include <sensorflow/json.hpp>
 #include <sensorflow/sdk.hpp>
 
 #include <cmath>
@@ -384,28 +385,11 @@ private:
                       " more step(s) not listed (max_steps)");
     }
 
-    static std::string quoted(const std::string& s) {
-        std::string out = "\"";
-        for (char c : s) {
-            if (c == '"' || c == '\\') out += '\\';
-            if (static_cast<unsigned char>(c) < 0x20) continue;
-            out += c;
-        }
-        return out + "\"";
-    }
-
-    void json_number(double v) {
-        if (std::isfinite(v))
-            json_.write_number(v);
-        else
-            json_.write("null");
-    }
-
     void write_json() {
-        json_.write("{\"estimate\": " + quoted(names_[estimate_port]) +
-                    ", \"truth\": " + quoted(names_[truth_port]) +
-                    ", \"raw\": " + (has_raw_ ? quoted(names_[raw_port]) : std::string("null")) +
-                    ", \"unit\": " + quoted(unit_));
+        Json doc = {{"estimate", names_[estimate_port]},
+                    {"truth", names_[truth_port]},
+                    {"raw", has_raw_ ? Json(names_[raw_port]) : Json(nullptr)},
+                    {"unit", unit_}};
         const std::pair<const char*, double> settings[] = {{"sample_rate_hz", fs_},
                                                            {"window_s", window_s_},
                                                            {"min_static_s", min_static_s_},
@@ -413,19 +397,14 @@ private:
                                                            {"lead_s", lead_s_},
                                                            {"step_error_s", step_error_s_},
                                                            {"static_tolerance", tolerance_}};
-        for (const auto& [key, value] : settings) {
-            json_.write(std::string(", \"") + key + "\": ");
-            json_number(value);
-        }
+        for (const auto& [key, value] : settings) set_number(doc, key, value);
         for (const Figure& f : figures()) {
             if (f.name.rfind("step", 0) == 0 && f.name != "steps") continue;
-            json_.write(", \"" + f.name + "\": ");
-            json_number(f.value);
+            set_number(doc, f.name, f.value);
         }
-        json_.write(", \"step_responses\": [");
-        for (std::size_t i = 0; i < steps_.size(); ++i) {
-            const StepFigures& s = steps_[i];
-            json_.write(i ? ", {" : "{");
+        Json steps = Json::array();
+        for (const StepFigures& s : steps_) {
+            Json step = Json::object();
             const std::pair<const char*, double> items[] = {
                 {"time_s", s.time_s},
                 {"from", s.from},
@@ -435,15 +414,11 @@ private:
                 {"overshoot_percent", s.overshoot_percent},
                 {"rms_error", s.rms_error},
                 {"followed_s", s.followed_s}};
-            bool first = true;
-            for (const auto& [key, value] : items) {
-                json_.write(std::string(first ? "\"" : ", \"") + key + "\": ");
-                json_number(value);
-                first = false;
-            }
-            json_.write("}");
+            for (const auto& [key, value] : items) set_number(step, key, value);
+            steps.push_back(std::move(step));
         }
-        json_.write("]}\n");
+        doc["step_responses"] = std::move(steps);
+        json_.write(json_text(doc));
     }
 
     std::string name_, unit_, names_[3];

@@ -3,6 +3,7 @@
 // signals with a large mean.
 #pragma once
 
+#include <sensorflow/json.hpp>
 #include <sensorflow/sdk.hpp>
 
 #include <cmath>
@@ -83,15 +84,9 @@ public:
                        {"rms", any ? stats_.rms() : nan, true}};
         for (const auto& f : figures) ctx.report(f.name, f.value, f.has_unit ? unit_ : "");
         if (!write_json_) return;
-        json_.write("{\"stream\": \"" + stream_ + "\", \"unit\": \"" + unit_ + "\"");
-        for (const auto& f : figures) {
-            json_.write(", \"" + std::string(f.name) + "\": ");
-            if (std::isnan(f.value))
-                json_.write("null");
-            else
-                json_.write_number(f.value);
-        }
-        json_.write("}\n");
+        Json doc = {{"stream", stream_}, {"unit", unit_}};
+        for (const auto& f : figures) set_number(doc, f.name, f.value);
+        json_.write(json_text(doc));
         ctx.publish(json_);
     }
 

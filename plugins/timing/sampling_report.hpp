@@ -13,6 +13,8 @@
 
 #include "timing_common.hpp"
 
+#include <sensorflow/json.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -240,13 +242,11 @@ public:
         if (nan_values_ > 0) ctx.print("NaN samples: " + std::to_string(nan_values_));
 
         if (!write_json_) return;
-        json_.write("{\"stream\": " + json_string(stream_) + ", \"timing\": \"" +
-                    (irregular_ ? "irregular" : "uniform") + "\", \"gap_factor\": " +
-                    json_number(gap_factor_) + ", \"percentile_relative_precision\": " +
-                    json_number(StepHistogram::relative_precision));
-        for (const auto& f : figures)
-            json_.write(", \"" + std::string(f.name) + "\": " + json_number(f.value));
-        json_.write("}\n");
+        Json doc = {{"stream", stream_}, {"timing", irregular_ ? "irregular" : "uniform"}};
+        set_number(doc, "gap_factor", gap_factor_);
+        set_number(doc, "percentile_relative_precision", StepHistogram::relative_precision);
+        for (const auto& f : figures) set_number(doc, f.name, f.value);
+        json_.write(json_text(doc));
         ctx.publish(json_);
     }
 

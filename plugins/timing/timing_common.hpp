@@ -45,28 +45,4 @@ inline std::string fixed(double v, int decimals) {
     return buf;
 }
 
-/// The JSON text of a number (null for NaN or infinities).
-inline std::string json_number(double v) {
-    if (!std::isfinite(v)) return "null";
-    return detail::format_real(v);
-}
-
-/// A JSON string literal.
-inline std::string json_string(const std::string& s) {
-    std::string out = "\"";
-    for (char c : s) {
-        if (c == '"' || c == '\\') {
-            out += '\\';
-            out += c;
-        } else if (static_cast<unsigned char>(c) < 0x20) {
-            char buf[8];
-            std::snprintf(buf, sizeof buf, "\\u%04x", c);
-            out += buf;
-        } else {
-            out += c;
-        }
-    }
-    return out + "\"";
-}
-
 } // namespace sensorflow::timing

@@ -4,6 +4,8 @@
 // figures also against a direct two-pass computation over the whole arrays.
 #include "gyro_test_support.hpp"
 
+#include <sensorflow/json.hpp>
+
 #include <doctest/doctest.h>
 
 #include <charconv>
@@ -13,6 +15,7 @@
 #include <random>
 
 using namespace sensorflow::testing;
+using sensorflow::Json;
 
 namespace {
 
@@ -234,7 +237,9 @@ TEST_CASE("metrics: overshoot and settling of a second-order response") {
     const auto short_window =
         run_metrics(s, fs, "step_window_s = 1.0\nsettling_band_percent = 0.1");
     CHECK(std::isnan(short_window("step1_settling_time_s")));
-    CHECK(short_window.json().find("\"settling_time_s\": null") != std::string::npos);
+    const Json short_json = Json::parse(short_window.json());
+    CHECK(short_json["step_responses"][0]["settling_time_s"].is_null());
+    CHECK(short_json["step_responses"][0]["non_finite"]["settling_time_s"] == "nan");
 }
 
 TEST_CASE("metrics: a known bias, its windows and the drift removed") {
@@ -392,7 +397,8 @@ TEST_CASE("metrics: short segments are neither static nor steps") {
     held.raw = held.truth;
     const auto h = run_metrics(held, fs, "");
     CHECK(h("steps") == 2);
-    CHECK(h.json().find("\"followed_s\": 40}") != std::string::npos);
+    const Json held_json = Json::parse(h.json());
+    CHECK(held_json["step_responses"][0]["followed_s"] == 40.0);
     CHECK(h("step2_time_s") == rel(100.0));
 }
 

@@ -220,5 +220,20 @@ for f in "$data"/*.csv; do
 done
 [[ ! -e $data/out/x.csv ]] && pass || fail "bad data left an output"
 
+# ---- JSON outputs parse, whatever the messages hold (a tab and a quote in an error).
+mkdir -p "$work/json_in"
+printf 'x\n1\n2\n' >"$work/json_in/good.csv"
+printf 'x\n1\n"a\tb""c"\n' >"$work/json_in/bad.csv"
+"$sf" batch "$work/fifo_source.toml" --inputs "$work/json_in/*.csv" --out "$work/json_out" -q >/dev/null 2>&1
+if /usr/bin/python3 -c 'import json, sys
+runs = json.load(open(sys.argv[1]))
+assert len(runs) == 2, runs
+bad = [r for r in runs if r["status"] == "failed"]
+assert len(bad) == 1 and "bad.csv" in bad[0]["error"], runs' "$work/json_out/summary.json"; then
+  pass
+else
+  fail "summary.json is not valid JSON or lacks the failed run"
+fi
+
 echo "robustness: $passes passed, $failures failed"
 [[ $failures -eq 0 ]]
