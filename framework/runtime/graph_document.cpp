@@ -56,8 +56,9 @@ std::optional<std::string> read_graph_text(const fs::path& file, const SourceLoc
 namespace {
 
 const std::vector<std::string> top_level_keys = {"graph", "blocks"};
-const std::vector<std::string> graph_keys = {
-    "name", "description", "connections", "chunk_size", "plugin_path", "include", "strict_missing"};
+const std::vector<std::string> graph_keys = {"name",           "description", "connections",
+                                             "chunk_size",     "plugin_path", "include",
+                                             "strict_missing", "prerequisite"};
 
 bool is_identifier(std::string_view s) {
     if (s.empty() || !(std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_')) return false;
@@ -110,6 +111,14 @@ void read_graph_table(const toml::table& graph, GraphDocument& doc, const std::s
             }
         } else if (k == "chunk_size") {
             doc.chunk_size = to_value(node, file);
+        } else if (k == "prerequisite") {
+            if (!node.is_string()) {
+                out.error(location_of(node.source(), file), "graph.prerequisite must be a string",
+                          "say what to run first, e.g. \"sensorflow run graphs/x.toml --out "
+                          "results (it writes results/y.csv)\"");
+                continue;
+            }
+            doc.prerequisite = node.as_string()->get();
         } else if (k == "strict_missing") {
             if (!node.is_boolean()) {
                 out.error(location_of(node.source(), file),
@@ -194,6 +203,17 @@ void read_blocks_table(const toml::table& blocks, GraphDocument& doc, const std:
     }
 }
 
+// No [graph] table, and either a calibration table or only [blocks.NAME] tables without a type.
+bool is_parameter_file(const toml::table& root) {
+    if (root.contains("graph")) return false;
+    if (root.contains("temperature_calibration")) return true;
+    const toml::table* blocks = root["blocks"].as_table();
+    if (!blocks || blocks->empty() || root.size() != 1) return false;
+    for (auto&& [name, block] : *blocks)
+        if (!block.is_table() || block.as_table()->contains("type")) return false;
+    return true;
+}
+
 } // namespace
 
 BlockEntry* GraphDocument::find_block(std::string_view name) {
@@ -272,6 +292,15 @@ GraphDocument parse_graph_document(const std::string& text, const fs::path& file
                   "check the syntax near this place (quotes, brackets, '=')");
         return doc;
     }
+    if (is_parameter_file(root)) {
+        out.error({name, 1, 1},
+                  "this is a parameter file (what calibration and identification sinks write), "
+                  "not a graph",
+                  root.contains("temperature_calibration")
+                      ? "temperature_correction reads it: calibration = \"" + name + "\""
+                      : "merge it into the graph it is for: --include " + name);
+        return doc;
+    }
     for (auto&& [key, node] : root) {
         const std::string k(key.str());
         const SourceLocation where = location_of(key.source(), name);
@@ -329,8 +358,9 @@ Value merged(const Value& base, const Value& update) {
     if (base.kind() != Value::Kind::table || update.kind() != Value::Kind::table) return update;
     Value::Table out = base.as_table();
     for (const auto& [key, value] : update.as_table()) {
+        const std::string& name = key; // a structured binding cannot be captured before C++20
         auto it =
-            std::find_if(out.begin(), out.end(), [&](const auto& e) { return e.first == key; });
+            std::find_if(out.begin(), out.end(), [&](const auto& e) { return e.first == name; });
         if (it == out.end())
             out.emplace_back(key, value);
         else

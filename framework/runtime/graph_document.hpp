@@ -48,7 +48,10 @@ struct GraphDocument {
     std::vector<BlockEntry> blocks;
     std::vector<Connection> connections;
     std::optional<Value> chunk_size;
-    bool strict_missing = false;                    ///< any missing sample fails the run
+    bool strict_missing = false; ///< any missing sample fails the run
+    /// What to run first, for a graph that reads another graph's output: shown as the hint of
+    /// every "not found" error and every error without a hint of its own.
+    std::string prerequisite;
     std::vector<std::filesystem::path> plugin_path; ///< resolved against the file's folder
     std::vector<SourceLocation> plugin_path_where;  ///< where each entry is written
     /// Parameter fragments to merge, resolved against the file's folder, with where each is named.

@@ -1,5 +1,7 @@
 #include "runtime/session.hpp"
 
+#include <optional>
+
 namespace sensorflow::runtime {
 
 void load_plugins(PluginRegistry& registry, const std::vector<std::filesystem::path>& extra) {
@@ -29,25 +31,39 @@ void load_document_plugins(const GraphDocument& document, PluginRegistry& regist
     }
 }
 
+// A graph that reads another's output says so (graph.prerequisite) where it fails for that.
+Diagnostics with_prerequisite(const Diagnostics& problems, const std::string& prerequisite) {
+    if (prerequisite.empty()) return problems;
+    Diagnostics out;
+    for (const Diagnostic& d : problems.items()) {
+        const bool missing_file = d.message.find("not found") != std::string::npos;
+        out.error(d.where, d.message,
+                  missing_file || d.hint.empty()
+                      ? "this graph needs another's output first: " + prerequisite
+                      : d.hint);
+    }
+    return out;
+}
+
 Plan prepare(const GraphRequest& request, PluginRegistry* loader, const PluginRegistry& registry) {
     Diagnostics problems;
     GraphDocument document = load_graph_document(request.graph, problems);
     if (!problems.empty())
         throw GraphError(std::move(problems)); // unreadable file: nothing else to check
+    const std::string prerequisite = document.prerequisite;
     apply_includes(document, request.includes, problems);
     apply_overrides(document, request.options.overrides, problems);
     if (loader) load_document_plugins(document, *loader, request.graph_plugins, problems);
     // Override and plugin problems are reported together with everything the planner finds.
+    std::optional<Plan> plan;
     try {
-        Plan plan = build_plan(std::move(document), registry, request.options);
-        if (!problems.empty()) throw GraphError(std::move(problems));
-        return plan;
+        plan.emplace(build_plan(std::move(document), registry, request.options));
     } catch (const GraphError& e) {
-        if (problems.empty()) throw;
         for (const Diagnostic& d : e.diagnostics().items())
             problems.error(d.where, d.message, d.hint);
-        throw GraphError(std::move(problems));
     }
+    if (!problems.empty()) throw GraphError(with_prerequisite(problems, prerequisite));
+    return std::move(*plan);
 }
 
 } // namespace

@@ -235,5 +235,17 @@ else
   fail "summary.json is not valid JSON or lacks the failed run"
 fi
 
+# ---- Every shipped graph validates alone, or says exactly what to run first; a parameter file
+# says it is one.
+while IFS= read -r g; do
+  out=$("$sf" validate "$g" 2>&1)
+  code=$?
+  if [[ $code -eq 0 ]] || grep -qE "needs another's output first: sensorflow run graphs/|this is a parameter file" <<<"$out"; then
+    pass
+  else
+    fail "$g does not validate and does not say why: $(head -2 <<<"$out")"
+  fi
+done < <(find "$src/graphs" -name '*.toml' | sort)
+
 echo "robustness: $passes passed, $failures failed"
 [[ $failures -eq 0 ]]
