@@ -14,7 +14,12 @@ cxx=${CXX_FUZZ:-clang++-14}
 command -v "$cxx" >/dev/null || { echo "needs $cxx (apt-get install clang libfuzzer-14-dev)"; exit 2; }
 [[ -d $plugins ]] || { echo "no plugins in $plugins: run scripts/build.sh first"; exit 2; }
 mkdir -p "$out/crashes"
+# -fno-sanitize=unreachable: toml++ 3.3.0 (Debian 12) reaches a __builtin_unreachable() in
+# is_non_ascii_horizontal_whitespace() for some non-ASCII characters (upstream issues #190 and
+# #295, fixed by PR #305 after 3.3.0). It is the library's, not ours; tests/robustness checks that
+# the shipped build reports those inputs as malformed TOML.
 flags=(-std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
+       -fno-sanitize=unreachable
        -I"$root/framework/include" -I"$root/framework" -I/usr/include/eigen3 -DTOML_HEADER_ONLY=1
        # toml++'s internal assertions off, as in Debian's compiled library: one fires on a comment
        # right after '[' in a table header, which the parser then reports as the error it is.
@@ -35,7 +40,7 @@ wait %1 || exit 1
 wait %2 || exit 1
 
 status=0
-for target in graph_loader csv_reader; do
+for target in ${FUZZ_TARGETS:-graph_loader csv_reader}; do
   corpus=${target%%_*}
   [[ $target == csv_reader ]] && corpus=csv
   mkdir -p "$out/corpus-$corpus"

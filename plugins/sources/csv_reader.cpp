@@ -61,6 +61,16 @@ CsvReader::CsvReader(std::filesystem::path path, CsvFormat format,
     , buffer_(block_size) {
     file_ = std::fopen(path_.c_str(), "rb");
     if (!file_) throw DataError(path_.string() + ": cannot open: " + std::strerror(errno));
+    try {
+        read_header(columns);
+    } catch (...) {
+        std::fclose(file_); // no destructor runs for a constructor that throws
+        file_ = nullptr;
+        throw;
+    }
+}
+
+void CsvReader::read_header(const std::vector<std::string>& columns) {
     std::string_view line;
     for (std::size_t i = 0; i < format_.skip_rows; ++i)
         if (!next_line(line)) throw DataError(path_.string() + ": file ends within skip_rows");
@@ -74,6 +84,7 @@ CsvReader::CsvReader(std::filesystem::path path, CsvFormat format,
                             ": the header has a quoted name that is not closed");
         for (std::size_t i = 0; i < count; ++i) header_.emplace_back(trim(names[i]));
     }
+    std::vector<std::string> unknown; // every one, in one message
     for (const std::string& c : columns) {
         std::size_t field = 0;
         auto it = std::find(header_.begin(), header_.end(), c);
@@ -83,17 +94,22 @@ CsvReader::CsvReader(std::filesystem::path path, CsvFormat format,
             unsigned long number = 0;
             auto [p, ec] = std::from_chars(c.data(), c.data() + c.size(), number);
             if (ec != std::errc() || p != c.data() + c.size() || number == 0) {
-                std::string known;
-                for (const auto& h : header_) known += (known.empty() ? "" : ", ") + h;
-                throw ConfigError("column '" + c + "' is not in " + path_.string() +
-                                  (header_.empty()
-                                       ? " (the file has no header: give column numbers from 1)"
-                                       : " (columns: " + known + ")"));
+                unknown.push_back(c);
+                continue;
             }
             field = number - 1;
         }
         field_of_.push_back(field);
         fields_needed_ = std::max(fields_needed_, field + 1);
+    }
+    if (!unknown.empty()) {
+        std::string names, known;
+        for (const auto& u : unknown) names += (names.empty() ? "'" : ", '") + u + "'";
+        for (const auto& h : header_) known += (known.empty() ? "" : ", ") + h;
+        throw ConfigError((unknown.size() == 1 ? "column " : "columns ") + names +
+                          (unknown.size() == 1 ? " is" : " are") + " not in " + path_.string() +
+                          (header_.empty() ? " (the file has no header: give column numbers from 1)"
+                                           : " (columns: " + known + ")"));
     }
     blank_is_row_ = format_.header ? header_.size() == 1 : fields_needed_ == 1;
     wanted_.assign(fields_needed_, 0);

@@ -45,6 +45,7 @@ public:
     const std::filesystem::path& path() const { return path_; }
 
 private:
+    void read_header(const std::vector<std::string>& columns);
     bool next_line(std::string_view& line);
     bool parse_plain(std::string_view line, const std::vector<double*>& values,
                      std::size_t row) const;

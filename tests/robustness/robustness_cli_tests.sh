@@ -204,6 +204,10 @@ printf '[graph]\nconnections = ["a -> b"]\n[blocks.a]\ntype = "sine\x01"\n[block
 printf '\xff\xfe[graph]\n' >"$bad/binary.toml"
 printf '[graph]\nchunk_size = 99999999999999999999\n' >"$bad/big_int.toml"
 printf '[graph]\nconnections = ["a.out -> b.nosuch"]\n[blocks.a]\ntype="sine"\n[blocks.b]\ntype="stats"\n' >"$bad/port.toml"
+# toml++ 3.3.0 reaches an "unreachable" branch on these (upstream #190, #295; the fuzzer found
+# the second shape): the shipped build must still call them malformed.
+printf 's = """\\\n\xc2\xa7"""\n' >"$bad/toml_issue_190.toml"
+printf 'a = [1.0\xc7\xbf]\n' >"$bad/toml_unreachable.toml"
 for f in "$bad"/*.toml; do
   expect 3 "$(basename "$f"):[0-9]+(:[0-9]+)?: error: " -- "$sf" validate "$f"
 done

@@ -63,6 +63,9 @@ TEST_CASE("empty file, unknown column, missing file, folder") {
     const auto unknown = run_on("a,c\n1,2\n");
     CHECK(unknown.diagnostics.format().find("column 'b' is not in") != std::string::npos);
     CHECK(unknown.diagnostics.format().find("columns: a, c") != std::string::npos);
+    // Every unknown column in one pass.
+    const auto both = run_on("x,y\n1,2\n", {"src.columns=[\"a\", \"b\"]"});
+    CHECK(both.diagnostics.format().find("columns 'a', 'b' are not in") != std::string::npos);
     const auto dir = temp_folder();
     const auto missing = run_graph(csv_graph, {}, 0, true, dir);
     CHECK(missing.diagnostics.format().find("input file") != std::string::npos);
