@@ -31,6 +31,9 @@ public:
     }
     static RateChange rate_change(const StartContext& ctx) { return ctx.rate_change_; }
     static std::vector<StreamInfo>& outputs(StartContext& ctx) { return ctx.outputs_; }
+    static const std::vector<ConfigError>& problems(const StartContext& ctx) {
+        return ctx.problems_;
+    }
 
     static void size(ProcessContext& ctx, std::size_t inputs, std::size_t outputs) {
         ctx.in_.assign(inputs, {});

@@ -449,15 +449,23 @@ Plan build_plan(GraphDocument document, const PluginRegistry& registry,
                                         first_input ? *first_input : StreamInfo{});
         ContextAccess::setup(ctx, {&b.params, b.name, b.inputs, connected, outputs, plan.chunk_size,
                                    options.dry_run, scratch, plan.provenance});
+        auto report = [&](const ConfigError& e) {
+            out.error(e.where().known() ? e.where() : b.where, "'" + b.name + "': " + e.what(),
+                      e.hint());
+        };
         try {
             instance = b.registered->registration.create();
             instance->start(ctx);
         } catch (const ConfigError& e) {
-            out.error(e.where().known() ? e.where() : b.where, "'" + b.name + "': " + e.what(),
-                      e.hint());
+            for (const ConfigError& p : ContextAccess::problems(ctx)) report(p);
+            report(e);
             continue;
         } catch (const std::exception& e) {
             out.error(b.where, "'" + b.name + "' (" + spec.type + ") failed to start: " + e.what());
+            continue;
+        }
+        if (!ContextAccess::problems(ctx).empty()) {
+            for (const ConfigError& p : ContextAccess::problems(ctx)) report(p);
             continue;
         }
         b.rate = ContextAccess::rate_change(ctx);

@@ -72,22 +72,25 @@ void CsvSource::start(StartContext& ctx) {
     if (!cols.is_array() || cols.as_array().empty())
         p.fail("columns", "must be a non-empty list of column names or numbers",
                "e.g. columns = [\"gyro_z\"]");
+    // Independent problems are reported together (ctx.problem), before the file is opened.
     for (const Value& c : cols.as_array()) {
         if (c.is_string())
             columns_.push_back(c.as_string());
         else if (c.is_integer() && c.as_integer() >= 1)
             columns_.push_back(std::to_string(c.as_integer()));
         else
-            throw ConfigError("a column is a name or a number from 1, not " + c.to_toml(),
-                              c.where());
+            ctx.problem(ConfigError("a column is a name or a number from 1, not " + c.to_toml(),
+                                    c.where()));
     }
     const std::string delimiter = p.string("delimiter");
-    if (delimiter.size() != 1) p.fail("delimiter", "must be exactly one character");
-    format_.delimiter = delimiter[0];
+    if (delimiter.size() != 1)
+        ctx.problem(
+            p.error("delimiter", "must be exactly one character", "e.g. delimiter = \";\""));
+    format_.delimiter = delimiter.empty() ? ',' : delimiter[0];
     format_.decimal_comma = p.string("decimal") == "comma";
     if (format_.decimal_comma && format_.delimiter == ',')
-        p.fail("decimal", "a decimal comma needs another field delimiter",
-               "add delimiter = \";\" (the usual pair)");
+        ctx.problem(p.error("decimal", "a decimal comma needs another field delimiter",
+                            "add delimiter = \";\" (the usual pair)"));
     format_.header = p.boolean("header");
     format_.skip_rows = static_cast<std::size_t>(p.integer("skip_rows"));
     const std::string& missing = p.string("missing");
@@ -101,16 +104,17 @@ void CsvSource::start(StartContext& ctx) {
                                       : bad_time == "split" ? BadTimePolicy::split
                                                             : BadTimePolicy::error;
     if (!has_time_ && !p.has("sample_rate_hz"))
-        throw ConfigError("csv_source needs sample_rate_hz, or a time_column to take time from",
-                          p.block_location(),
-                          "add sample_rate_hz = 100 (say), or time_column = \"time_s\"");
+        ctx.problem(ConfigError(
+            "csv_source needs sample_rate_hz, or a time_column to take time from",
+            p.block_location(), "add sample_rate_hz = 100 (say), or time_column = \"time_s\""));
     std::vector<std::string> units;
     if (p.has("units")) {
         units = p.strings("units");
-        if (units.size() != columns_.size())
-            p.fail("units", "has " + std::to_string(units.size()) + " entries for " +
-                                std::to_string(columns_.size()) + " columns");
+        if (units.size() != cols.as_array().size())
+            ctx.problem(p.error("units", "has " + std::to_string(units.size()) + " entries for " +
+                                             std::to_string(cols.as_array().size()) + " columns"));
     }
+    if (ctx.has_problems()) return;
     const std::vector<std::string> names = columns_;
     if (has_time_) columns_.push_back(p.string("time_column"));
 

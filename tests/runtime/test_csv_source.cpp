@@ -63,6 +63,15 @@ TEST_CASE("empty file, unknown column, missing file, folder") {
     const auto unknown = run_on("a,c\n1,2\n");
     CHECK(unknown.diagnostics.format().find("column 'b' is not in") != std::string::npos);
     CHECK(unknown.diagnostics.format().find("columns: a, c") != std::string::npos);
+    // Independent problems of one block come together (StartContext::problem).
+    const auto many = run_on("a,b\n1,2\n", {"src.columns=[\"b\", 0]", "src.delimiter=;;",
+                                            "src.units=[\"x\", \"y\", \"z\"]"});
+    CHECK(many.diagnostics.size() == 3);
+    CHECK(many.diagnostics.format().find("not 0") != std::string::npos);
+    CHECK(many.diagnostics.format().find("delimiter: must be exactly one character") !=
+          std::string::npos);
+    CHECK(many.diagnostics.format().find("units: has 3 entries for 2 columns") !=
+          std::string::npos);
     // Every unknown column in one pass.
     const auto both = run_on("x,y\n1,2\n", {"src.columns=[\"a\", \"b\"]"});
     CHECK(both.diagnostics.format().find("columns 'a', 'b' are not in") != std::string::npos);

@@ -64,6 +64,13 @@ public:
     /// One line of JSON describing the run (graph hash, parameters, version), for outputs to carry.
     const std::string& provenance() const { return provenance_; }
 
+    /// Reports a configuration problem and lets start() go on checking the others: the runtime
+    /// lists every problem of every block at once, and a block with any does not run. Throwing
+    /// ConfigError reports one problem and ends the block's checks (for a problem after which
+    /// nothing else can be checked).
+    void problem(ConfigError error) { problems_.push_back(std::move(error)); }
+    bool has_problems() const { return !problems_.empty(); }
+
 private:
     friend class runtime::ContextAccess;
     const Parameters* params_ = nullptr;
@@ -76,6 +83,7 @@ private:
     bool dry_run_ = false;
     std::filesystem::path scratch_dir_;
     std::string provenance_;
+    std::vector<ConfigError> problems_;
 };
 
 /// Given to process(), one call per chunk.

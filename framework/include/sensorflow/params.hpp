@@ -40,7 +40,12 @@ public:
     /// Throws a ConfigError about one parameter, at its location.
     [[noreturn]] void fail(std::string_view name, const std::string& message,
                            std::string hint = {}) const {
-        throw ConfigError(std::string(name) + ": " + message, where(name), std::move(hint));
+        throw error(name, message, std::move(hint));
+    }
+    /// The error fail() throws, to report with StartContext::problem() and go on checking.
+    ConfigError error(std::string_view name, const std::string& message,
+                      std::string hint = {}) const {
+        return ConfigError(std::string(name) + ": " + message, where(name), std::move(hint));
     }
 
     const Value::Table& all() const { return values_; }
