@@ -133,6 +133,29 @@ TEST_CASE("rotate-resampled: a uniform 500 Hz grid gives the same angle; bad gap
     }
 }
 
+TEST_CASE("rotate-highpass: rate minus its zero-phase low-pass, the waiting branch on disk") {
+    const fs::path out = temp_folder();
+    std::string reference;
+    for (std::size_t chunk : {4096u, 7u, 1u}) {
+        CAPTURE(chunk);
+        const auto o = run_graph_file(real_graphs / "rotate-highpass.toml", out, {}, chunk);
+        REQUIRE_MESSAGE((o.valid && o.error.empty()), (o.error + o.diagnostics.format()));
+        const std::string figures = all_figures(o.result);
+        if (reference.empty()) reference = figures;
+        CHECK(figures == reference);
+        const double rate = figure(o.result, "rate", "mean"),
+                     slow = figure(o.result, "slow_stats", "mean"),
+                     fast = figure(o.result, "fast_stats", "mean");
+        CHECK(figure(o.result, "fast_stats", "count") == figure(o.result, "rate", "count"));
+        CHECK(slow + fast == doctest::Approx(rate).epsilon(1e-12));
+        CHECK(std::fabs(fast) < 0.05);         // what is left has no mean: 0.0075 deg/s
+        CHECK(std::fabs(rate - 30.57) < 0.01); // 720 deg in about 24 s
+        CHECK(figure(o.result, "fast_stats", "std") < 0.5 * figure(o.result, "rate", "std"));
+        REQUIRE(!o.result.notes.empty());
+        CHECK(o.result.notes[0].find("'uniform.out'") != std::string::npos);
+    }
+}
+
 TEST_CASE("real graphs: bad input files stop with the place, and write nothing") {
     const fs::path dir = temp_folder();
     std::ifstream in(real_data / "rotate-2x360-ccw-z.csv");
