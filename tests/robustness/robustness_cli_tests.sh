@@ -141,8 +141,8 @@ interrupt() { # interrupt SIGNAL DELAY OUTDIR WHAT -- command...: the command st
     if [[ -n "$(find "$dir" -type f 2>/dev/null)" ]]; then fail "$what: left output files"; else pass; fi
   fi
 }
-interrupt TERM 0.3 "" "validate on a FIFO without writer" -- "$sf" validate "$work/graph.fifo"
-interrupt INT 0.3 "" "include of a FIFO without writer" -- "$sf" validate "$demo" --include "$work/graph.fifo"
+interrupt TERM 0.8 "" "validate on a FIFO without writer" -- "$sf" validate "$work/graph.fifo"
+interrupt INT 0.8 "" "include of a FIFO without writer" -- "$sf" validate "$demo" --include "$work/graph.fifo"
 cat >"$work/fifo_source.toml" <<TOML
 [graph]
 connections = ["src.x -> out.x"]
@@ -156,8 +156,8 @@ type = "csv_sink"
 path = "x.csv"
 columns = ["x"]
 TOML
-interrupt TERM 0.3 "$work/sig_fifo" "csv_source on a FIFO without writer" -- "$sf" run "$work/fifo_source.toml" --out "$work/sig_fifo"
-interrupt INT 0.5 "$work/sig_run" "a long run" -- "$sf" run "$demo" --out "$work/sig_run" \
+interrupt TERM 0.8 "$work/sig_fifo" "csv_source on a FIFO without writer" -- "$sf" run "$work/fifo_source.toml" --out "$work/sig_fifo"
+interrupt INT 0.8 "$work/sig_run" "a long run" -- "$sf" run "$demo" --out "$work/sig_run" \
   --set signal.duration_s=1e6 --set noise.duration_s=1e6
 cat >"$work/slow_fit.toml" <<TOML
 [graph]
@@ -174,11 +174,22 @@ target_block = "kf"
 max_fit_samples = 200000
 TOML
 interrupt INT 2 "$work/sig_fit" "a sink's long final fit" -- "$sf" run "$work/slow_fit.toml" --out "$work/sig_fit"
-interrupt INT 0.5 "" "response over many frequencies" -- "$sf" response "$src/graphs/prefilters/lowpass.toml" lp --points 3000000
-interrupt INT 0.3 "" "inspect on a FIFO without writer" -- "$sf" inspect "$work/data.fifo"
+interrupt INT 0.8 "" "response over many frequencies" -- "$sf" response "$src/graphs/prefilters/lowpass.toml" lp --points 3000000
+interrupt INT 0.8 "" "inspect on a FIFO without writer" -- "$sf" inspect "$work/data.fifo"
 # An interrupted batch keeps the runs it completed and says in its summary which it did not.
-interrupt INT 1 "" "batch" -- "$sf" batch "$demo" --out "$work/sig_batch" -j 1 -q \
-  --sweep "signal.amplitude=1,2,3,4,5,6,7,8" --set signal.duration_s=1e5 --set noise.duration_s=1e5
+# The signal goes once the first run has started (its folder exists), however slow the machine.
+"$sf" batch "$demo" --out "$work/sig_batch" -j 1 -q --sweep "signal.amplitude=1,2,3,4,5,6,7,8" \
+  --set signal.duration_s=1e5 --set noise.duration_s=1e5 >"$work/batch.out" 2>&1 &
+pid=$!
+for _ in $(seq 200); do
+  [[ -d $work/sig_batch/signal.amplitude=1 ]] && break
+  sleep 0.05
+done
+sleep 0.2
+kill -INT "$pid"
+wait "$pid"
+code=$?
+[[ $code -eq 130 ]] && pass || fail "batch: exit $code after SIGINT (wanted 130): $(head -3 "$work/batch.out")"
 no_temporaries "$work/sig_batch" "batch"
 grep -q ",interrupted," "$work/sig_batch/summary.csv" && pass || fail "batch summary does not mark interrupted runs"
 
