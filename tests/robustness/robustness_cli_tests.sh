@@ -193,12 +193,20 @@ code=$?
 no_temporaries "$work/sig_batch" "batch"
 grep -q ",interrupted," "$work/sig_batch/summary.csv" && pass || fail "batch summary does not mark interrupted runs"
 
-# kill -9 leaves no temporary: outputs are unnamed until they are renamed into place.
+# kill -9 leaves no temporary: outputs are unnamed (O_TMPFILE) until they are renamed into
+# place. Where the file system cannot make unnamed files, the named ones left are removed, with a
+# note, by the next run that writes to the folder.
 "$sf" run "$demo" --out "$work/killed" -q --set signal.duration_s=1e6 --set noise.duration_s=1e6 &
 pid=$!
 sleep 1
 kill -9 "$pid"
 wait "$pid" 2>/dev/null
+if [[ -n "$(find "$work/killed" -name '.sensorflow-*' 2>/dev/null)" ]]; then
+  echo "note: this file system has no O_TMPFILE; checking that the next run cleans up"
+  expect 0 "removed [0-9]+ temporary file\(s\) that an interrupted run left" -- \
+    "$sf" run "$demo" --out "$work/killed" -q --set signal.duration_s=1 --set noise.duration_s=1
+  rm -f "$work/killed"/noisy_sine*
+fi
 no_temporaries "$work/killed" "kill -9"
 [[ -z "$(find "$work/killed" -type f 2>/dev/null)" ]] && pass || fail "kill -9 left an output"
 
