@@ -6,9 +6,6 @@
 
 #include <doctest/doctest.h>
 
-#include <fstream>
-#include <sstream>
-
 using namespace sensorflow;
 using namespace sensorflow::testing;
 namespace fs = std::filesystem;
@@ -16,10 +13,7 @@ namespace fs = std::filesystem;
 namespace {
 
 Json parse_file(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::stringstream s;
-    s << in.rdbuf();
-    return Json::parse(s.str()); // throws on invalid JSON
+    return Json::parse(file_text(p)); // throws on invalid JSON
 }
 
 } // namespace

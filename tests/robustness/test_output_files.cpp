@@ -9,8 +9,6 @@
 #include <doctest/doctest.h>
 
 #include <climits>
-#include <fstream>
-#include <sstream>
 #include <unistd.h>
 
 using namespace sensorflow;
@@ -18,13 +16,6 @@ using namespace sensorflow::testing;
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string slurp(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
 
 std::vector<std::string> hidden_files(const fs::path& dir) {
     std::vector<std::string> names;
@@ -54,7 +45,7 @@ TEST_CASE("commit_all: every file appears, or every previous file stays as it wa
         CHECK(std::string(e.what()).find("every output of the run was left as it was") !=
               std::string::npos);
     }
-    CHECK(slurp(dir / "a.csv") == "old a\n");
+    CHECK(file_text(dir / "a.csv") == "old a\n");
     CHECK(!fs::exists(dir / "sub" / "b.json"));
     CHECK(fs::is_directory(dir / "blocked"));
     CHECK(hidden_files(dir).empty());
@@ -64,8 +55,8 @@ TEST_CASE("commit_all: every file appears, or every previous file stays as it wa
     b2.write("{}\n");
     OutputFile* both[] = {&a2, &b2};
     OutputFile::commit_all(both);
-    CHECK(slurp(dir / "a.csv") == "new a\n");
-    CHECK(slurp(dir / "sub" / "b.json") == "{}\n");
+    CHECK(file_text(dir / "a.csv") == "new a\n");
+    CHECK(file_text(dir / "sub" / "b.json") == "{}\n");
     CHECK(hidden_files(dir).empty());
 }
 
@@ -81,7 +72,7 @@ TEST_CASE("an abandoned output leaves nothing; a longest-possible name still com
     OutputFile f(dir / longest);
     f.write("1\n");
     f.commit();
-    CHECK(slurp(dir / longest) == "1\n");
+    CHECK(file_text(dir / longest) == "1\n");
     CHECK(hidden_files(dir).empty());
     CHECK_THROWS_WITH_AS(OutputFile::check_writable(dir / (longest + "x"), {}),
                          doctest::Contains("at most 255"), ConfigError);

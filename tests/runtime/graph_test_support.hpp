@@ -17,6 +17,9 @@ std::filesystem::path temp_folder();
 
 std::filesystem::path write_file(const std::filesystem::path& path, const std::string& text);
 
+/// A file's whole content (empty when it cannot be read).
+std::string file_text(const std::filesystem::path& file);
+
 struct GraphOutcome {
     bool valid = false;
     runtime::Diagnostics diagnostics;

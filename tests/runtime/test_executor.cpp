@@ -4,20 +4,10 @@
 
 #include <doctest/doctest.h>
 
-#include <fstream>
-#include <sstream>
-
 using namespace sensorflow;
 using namespace sensorflow::testing;
 
 namespace {
-
-std::string slurp(const std::filesystem::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
 
 // A graph with fan-out, a two-input block, decimation, interpolation and a whole-record block.
 const char* mixed_graph = R"([graph]
@@ -74,8 +64,8 @@ TEST_CASE("results are bit-identical for chunk sizes 1, 7 and 4096") {
         const GraphOutcome o = run_graph(mixed_graph, {}, chunk, false, dir);
         REQUIRE_MESSAGE(o.valid, o.diagnostics.format());
         REQUIRE_MESSAGE(o.error.empty(), o.error);
-        outputs.push_back(
-            {slurp(dir / "main.csv"), slurp(dir / "decimated.csv"), slurp(dir / "reversed.csv")});
+        outputs.push_back({file_text(dir / "main.csv"), file_text(dir / "decimated.csv"),
+                           file_text(dir / "reversed.csv")});
         means.push_back(figure(o.result, "st", "mean"));
     }
     for (std::size_t i = 1; i < outputs.size(); ++i) {
@@ -212,8 +202,8 @@ TEST_CASE("a branch that waits for a whole-record block spills to disk, same sam
             CHECK(zipped[2 * i][0] == rows[i][1]);
             CHECK(zipped[2 * i + 1][0] == rows[rows.size() - 1 - i][1]);
         }
-        diffs.push_back(slurp(dir / "diff.csv"));
-        zips.push_back(slurp(dir / "zip.csv"));
+        diffs.push_back(file_text(dir / "diff.csv"));
+        zips.push_back(file_text(dir / "zip.csv"));
         // A record that fits in the buffers never waits on disk; a longer one says it did.
         if (chunk >= 10007) {
             CHECK(o.result.notes.empty());

@@ -54,11 +54,4 @@ std::string printed(const runtime::RunResult& r, const std::string& block) {
     return out;
 }
 
-std::string file_text(const std::filesystem::path& file) {
-    std::ifstream in(file, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
 } // namespace sensorflow::testing

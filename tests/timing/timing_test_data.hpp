@@ -29,7 +29,4 @@ std::string figure_unit(const runtime::RunResult& r, const std::string& block,
 /// The printed lines of block `block`, joined by newlines.
 std::string printed(const runtime::RunResult& r, const std::string& block);
 
-/// The whole text of a file ("" when missing).
-std::string file_text(const std::filesystem::path& file);
-
 } // namespace sensorflow::testing
