@@ -147,10 +147,13 @@ public:
             OutputFile& f = *files[done];
             if (::rename(f.staged_.c_str(), f.target_.c_str()) != 0) {
                 const std::string reason = std::strerror(errno);
-                for (std::size_t i = 0; i < done; ++i) files[i]->restore_previous();
+                std::string kept; // previous versions that could not be put back
+                for (std::size_t i = 0; i < done; ++i)
+                    if (!files[i]->restore_previous()) kept += files[i]->restore_failure();
                 for (OutputFile* g : files) g->discard();
                 throw Error("cannot rename output into place as '" + f.target_.string() +
-                            "': " + reason + "; every output of the run was left as it was");
+                            "': " + reason +
+                            (kept.empty() ? "; every output of the run was left as it was" : kept));
             }
             f.staged_.clear();
         }
@@ -251,12 +254,20 @@ private:
             fail_io("keep the previous version of");
         }
     }
-    void restore_previous() noexcept {
-        if (previous_.empty()) {
-            ::unlink(target_.c_str());
-        } else if (::rename(previous_.c_str(), target_.c_str()) == 0) {
-            previous_.clear();
-        }
+    // False when the backup could not be renamed back: then it must not be deleted.
+    bool restore_previous() noexcept {
+        if (previous_.empty()) return ::unlink(target_.c_str()) == 0 || errno == ENOENT;
+        if (::rename(previous_.c_str(), target_.c_str()) != 0) return false;
+        previous_.clear();
+        return true;
+    }
+    // What restore_previous() could not do, for the error message; a backup it could not put
+    // back becomes the user's to keep (discard() leaves it).
+    std::string restore_failure() {
+        if (previous_.empty()) return "; the new '" + target_.string() + "' could not be removed";
+        const std::string kept = previous_.string();
+        previous_.clear();
+        return "; the previous '" + target_.string() + "' is kept as '" + kept + "'";
     }
     void drop_previous() noexcept {
         if (previous_.empty()) return;
