@@ -10,9 +10,9 @@ public:
     struct StartSetup {
         const Parameters* params;
         std::string instance_name;
-        std::vector<StreamInfo> inputs;
+        std::vector<std::vector<StreamInfo>> inputs; // per port, per channel
         std::vector<bool> connected;
-        std::vector<StreamInfo> outputs;
+        std::vector<std::vector<StreamInfo>> outputs;
         std::size_t chunk_size;
         bool dry_run;
         std::filesystem::path scratch_dir;
@@ -30,12 +30,18 @@ public:
         ctx.provenance_ = std::move(s.provenance);
     }
     static RateChange rate_change(const StartContext& ctx) { return ctx.rate_change_; }
-    static std::vector<StreamInfo>& outputs(StartContext& ctx) { return ctx.outputs_; }
+    static std::vector<std::vector<StreamInfo>>& outputs(StartContext& ctx) { return ctx.outputs_; }
     static const std::vector<ConfigError>& problems(const StartContext& ctx) {
         return ctx.problems_;
     }
 
-    static void size(ProcessContext& ctx, std::size_t inputs, std::size_t outputs) {
+    /// Ports to channels: first[port] is a port's first channel, first.back() the channel count
+    /// (the executor's input and output indices are channels).
+    static void size(ProcessContext& ctx, std::vector<std::size_t> in_first,
+                     std::vector<std::size_t> out_first) {
+        const std::size_t inputs = in_first.back(), outputs = out_first.back();
+        ctx.in_first_ = std::move(in_first);
+        ctx.out_first_ = std::move(out_first);
         ctx.in_.assign(inputs, {});
         ctx.in_time_.assign(inputs, {});
         ctx.in_position_.assign(inputs, 0);
@@ -61,6 +67,15 @@ public:
         ctx.out_time_[port] = time;
         ctx.out_position_[port] = position;
         ctx.produced_[port] = default_produced;
+    }
+    static std::span<const double> in_channel(const ProcessContext& ctx, std::size_t channel) {
+        return ctx.in_[channel];
+    }
+    static std::span<const double> in_channel_time(const ProcessContext& ctx, std::size_t channel) {
+        return ctx.in_time_[channel];
+    }
+    static std::span<double> out_channel_time(const ProcessContext& ctx, std::size_t channel) {
+        return ctx.out_time_[channel];
     }
     static void set_end_of_input(ProcessContext& ctx, bool end) { ctx.end_of_input_ = end; }
     static void clear_finished(ProcessContext& ctx) { ctx.stream_finished_ = false; }

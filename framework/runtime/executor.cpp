@@ -108,7 +108,7 @@ public:
             PlannedBlock& pb = plan.blocks[b];
             Node& n = nodes_[b];
             n.planned = &pb;
-            ContextAccess::size(n.ctx, pb.input_ports.size(), pb.output_ports.size());
+            ContextAccess::size(n.ctx, pb.input_first, pb.output_first);
             n.produced_total.assign(pb.output_ports.size(), 0);
             for (std::size_t p = 0; p < pb.output_ports.size(); ++p) {
                 PortBuffer buf;
@@ -452,11 +452,11 @@ private:
     void carry_timestamps(Node& n, std::size_t count, std::size_t out_count) {
         std::span<const double> source;
         for (std::size_t p = 0; p < n.input_edges.size() && source.empty(); ++p)
-            if (n.input_edges[p] != none) source = n.ctx.in_time(p);
+            if (n.input_edges[p] != none) source = ContextAccess::in_channel_time(n.ctx, p);
         if (source.empty()) return;
         const std::uint32_t d = n.planned->rate.decimation;
         for (std::size_t p = 0; p < n.outputs.size(); ++p) {
-            std::span<double> out = n.ctx.out_time(p);
+            std::span<double> out = ContextAccess::out_channel_time(n.ctx, p);
             if (out.empty()) continue;
             std::size_t j = 0;
             for (std::size_t i = 0; i < count && j < out_count; ++i)
@@ -548,7 +548,8 @@ private:
         for (std::size_t p = 0; p < n.held.size(); ++p) {
             if (n.input_edges[p] == none) continue;
             const std::size_t used = ContextAccess::consumed(n.ctx, p);
-            if (used > 0 && !is_missing(n.ctx.in(p)[used - 1])) n.held[p] = n.ctx.in(p)[used - 1];
+            const std::span<const double> in = ContextAccess::in_channel(n.ctx, p);
+            if (used > 0 && !is_missing(in[used - 1])) n.held[p] = in[used - 1];
         }
     }
 

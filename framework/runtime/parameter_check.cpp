@@ -181,7 +181,9 @@ std::optional<ResolvedParameters> check_parameters(const BlockEntry& entry, cons
                               "' would be written outside the output folder '" +
                               bases.output_dir.string() + "'",
                           "give a path relative to --out, or run with --allow-outside-out");
-            if (p->type == ParamType::input_path) {
+            // A per-channel path is checked once its channel is known (plan.cpp).
+            if (p->type == ParamType::input_path &&
+                path.string().find(channel_placeholder) == std::string::npos) {
                 std::error_code ec;
                 if (!fs::exists(path, ec))
                     out.error(

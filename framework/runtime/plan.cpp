@@ -111,13 +111,14 @@ std::optional<std::size_t> resolve_port(const PortRef& ref, const Candidate& blo
     return std::nullopt;
 }
 
-std::string make_provenance(const GraphDocument& doc, const std::vector<PlannedBlock>& blocks,
-                            const PlanOptions& options) {
+std::string make_provenance(const GraphDocument& doc, const std::vector<Candidate>& candidates,
+                            const std::vector<std::size_t>& order, const PlanOptions& options) {
     Json parameters = Json::object();
-    for (const PlannedBlock& b : blocks) {
-        Json block = {{"type", b.spec().type}};
-        for (const auto& [k, v] : b.params.all()) block[k] = v.to_toml();
-        parameters[b.name] = std::move(block);
+    for (std::size_t i : order) {
+        const Candidate& c = candidates[i];
+        Json block = {{"type", c.registered->spec.type}};
+        for (const auto& [k, v] : c.params->params.all()) block[k] = v.to_toml();
+        parameters[c.entry->name] = std::move(block);
     }
     const Json provenance = {{"sensorflow", sdk_version},
                              {"graph", doc.file.string()},
@@ -142,10 +143,7 @@ std::string rate_text(double hz) {
     return detail::format_real(hz) + " Hz";
 }
 
-} // namespace
-
-std::vector<PortSpec> effective_ports(const BlockSpec& spec, const Parameters& params,
-                                      bool outputs) {
+std::vector<PortSpec> named_ports(const BlockSpec& spec, const Parameters& params, bool outputs) {
     const std::string& param = outputs ? spec.output_ports_param : spec.input_ports_param;
     if (param.empty() || !params.has(param)) return outputs ? spec.outputs : spec.inputs;
     std::vector<PortSpec> ports;
@@ -155,7 +153,26 @@ std::vector<PortSpec> effective_ports(const BlockSpec& spec, const Parameters& p
         std::string name = v.is_integer()  ? "col" + std::to_string(v.as_integer())
                            : v.is_string() ? port_identifier(v.as_string())
                                            : std::string("?");
-        ports.push_back({std::move(name), spec.ports_param_doc, {}, false});
+        ports.push_back(
+            {std::move(name), spec.ports_param_doc, {}, false, spec.ports_param_channels});
+    }
+    return ports;
+}
+
+} // namespace
+
+std::vector<PortSpec> effective_ports(const BlockSpec& spec, const Parameters& params,
+                                      bool outputs) {
+    std::vector<PortSpec> ports = named_ports(spec, params, outputs);
+    if (outputs && !spec.output_groups_param.empty() && params.has(spec.output_groups_param)) {
+        const Value& groups = params.value(spec.output_groups_param);
+        if (groups.is_table())
+            for (const auto& [key, _] : groups.as_table())
+                ports.push_back({port_identifier(key),
+                                 "the channels this group lists",
+                                 {},
+                                 false,
+                                 any_channels});
     }
     return ports;
 }
@@ -179,21 +196,15 @@ fs::path scratch_folder(const PlanOptions& options, Diagnostics& out) {
     return dir;
 }
 
-} // namespace
-
-Plan build_plan(GraphDocument document, const PluginRegistry& registry,
-                const PlanOptions& options) {
-    Diagnostics out;
-    registry.report_conflicts(out);
-
-    Plan plan;
+std::size_t chosen_chunk_size(const GraphDocument& document, const PlanOptions& options,
+                              Diagnostics& out) {
     // Chunk size: the command line wins over the file.
     if (options.chunk_size) {
         if (*options.chunk_size < 1 || *options.chunk_size > max_chunk_size)
             out.error({"--chunk-size", 0, 0},
                       "chunk size must be between 1 and " + std::to_string(max_chunk_size));
         else
-            plan.chunk_size = *options.chunk_size;
+            return *options.chunk_size;
     } else if (document.chunk_size) {
         const Value& v = *document.chunk_size;
         if (!v.is_integer() || v.as_integer() < 1 ||
@@ -203,14 +214,20 @@ Plan build_plan(GraphDocument document, const PluginRegistry& registry,
                           std::to_string(max_chunk_size) + ", not " + v.to_toml(),
                       "a few thousand samples is a good default (4096)");
         else
-            plan.chunk_size = static_cast<std::size_t>(v.as_integer());
+            return static_cast<std::size_t>(v.as_integer());
     }
 
+    return default_chunk_size;
+}
+
+std::vector<Candidate> resolve_blocks(const GraphDocument& document, const PluginRegistry& registry,
+                                      const PlanOptions& options,
+                                      std::map<std::string, std::size_t>& index_of,
+                                      Diagnostics& out) {
     // Block types and parameters.
     const PathBases bases{document.file.parent_path(), options.output_dir,
                           options.outputs_anywhere};
     std::vector<Candidate> candidates;
-    std::map<std::string, std::size_t> index_of;
     const std::vector<std::string> types = registry.block_types();
     for (const BlockEntry& entry : document.blocks) {
         index_of[entry.name] = candidates.size();
@@ -235,13 +252,20 @@ Plan build_plan(GraphDocument document, const PluginRegistry& registry,
         candidates.push_back(std::move(c));
     }
 
-    check_unique_names(candidates, out);
+    return candidates;
+}
 
+// Connections between the blocks' ports (the graph file's, one per channel group), with every
+// input fed once.
+std::vector<PlannedEdge>
+resolve_connections(const GraphDocument& document, const std::vector<Candidate>& candidates,
+                    const std::map<std::string, std::size_t>& index_of,
+                    std::map<std::pair<std::size_t, std::size_t>, SourceLocation>& fed,
+                    Diagnostics& out) {
     // Connections.
     std::vector<std::string> block_names;
     for (const BlockEntry& b : document.blocks) block_names.push_back(b.name);
     std::vector<PlannedEdge> edges;
-    std::map<std::pair<std::size_t, std::size_t>, SourceLocation> fed; // (block, input) -> where
     for (const Connection& c : document.connections) {
         std::optional<std::size_t> from, to;
         for (const PortRef* ref : {&c.from, &c.to}) {
@@ -271,6 +295,12 @@ Plan build_plan(GraphDocument document, const PluginRegistry& registry,
         edges.push_back({*from, *from_port, *to, *to_port, c.to.where});
     }
 
+    return edges;
+}
+
+void check_inputs_connected(
+    const GraphDocument& document, const std::vector<Candidate>& candidates,
+    const std::map<std::pair<std::size_t, std::size_t>, SourceLocation>& fed, Diagnostics& out) {
     // Unconnected inputs, and a graph that writes nothing.
     bool has_sink = false;
     for (std::size_t b = 0; b < candidates.size(); ++b) {
@@ -290,9 +320,12 @@ Plan build_plan(GraphDocument document, const PluginRegistry& registry,
                                                : SourceLocation{document.file.string(), 1, 1},
                   "the graph has no sink, so it would compute nothing that is kept",
                   "add a sink such as [blocks.out] type = \"csv_sink\" or type = \"stats\"");
+}
 
-    // Cycles (Boost.Graph strong components: every component with more than one block, or a
-    // block feeding itself, is a cycle).
+// Cycles (Boost.Graph strong components: every component with more than one block, or a block
+// feeding itself, is a cycle); returns the graph for ordering.
+Digraph check_cycles(const std::vector<Candidate>& candidates,
+                     const std::vector<PlannedEdge>& edges, Diagnostics& out) {
     Digraph graph(candidates.size());
     for (const PlannedEdge& e : edges) boost::add_edge(e.from_block, e.to_block, graph);
     {
@@ -347,167 +380,490 @@ Plan build_plan(GraphDocument document, const PluginRegistry& registry,
                       "sensorflow graphs are acyclic: remove one of these connections");
         }
     }
+    return graph;
+}
+
+std::string channel_count_text(std::size_t channels) {
+    if (channels == any_channels) return "any number of channels";
+    return channels == 1 ? "one channel" : std::to_string(channels) + " channels";
+}
+
+// Short names for a stream's channels, for port and instance names: the channels' own names
+// when they have distinct ones, else their numbers.
+std::vector<std::string> channel_labels(const std::vector<StreamInfo>& channels) {
+    std::vector<std::string> labels;
+    bool named = true;
+    for (const StreamInfo& s : channels) {
+        named = named && !s.channel.empty() &&
+                std::find(labels.begin(), labels.end(), s.channel) == labels.end();
+        labels.push_back(s.channel);
+    }
+    if (!named)
+        for (std::size_t i = 0; i < labels.size(); ++i) labels[i] = std::to_string(i);
+    return labels;
+}
+
+std::string replace_all(std::string text, std::string_view what, const std::string& with) {
+    for (std::size_t at = text.find(what); at != std::string::npos;
+         at = text.find(what, at + with.size()))
+        text.replace(at, what.size(), with);
+    return text;
+}
+
+bool is_path(const ParamSpec* p) {
+    return p && (p->type == ParamType::input_path || p->type == ParamType::output_path);
+}
+
+// Starts the graph's blocks in topological order and lays them out as the executor runs them:
+// one instance per channel for blocks applied per channel, one port per channel for the others.
+class BlockStarter {
+public:
+    BlockStarter(Plan& plan, std::vector<Candidate>& candidates,
+                 const std::vector<PlannedEdge>& edges, const PlanOptions& options,
+                 Diagnostics& out)
+        : plan_(plan)
+        , candidates_(candidates)
+        , edges_(edges)
+        , options_(options)
+        , out_(out)
+        , started_(candidates.size()) {}
+
+    // A block whose upstream failed is not started (its inputs are unknown), but independent
+    // branches still report their own errors.
+    void start(std::size_t c) {
+        const Candidate& block = candidates_[c];
+        std::vector<const PlannedEdge*> feed(block.inputs.size(), nullptr);
+        for (const PlannedEdge& e : edges_)
+            if (e.to_block == c) feed[e.to_port] = &e;
+        std::vector<std::size_t> channels(block.inputs.size(), 0); // 0: not connected
+        for (std::size_t p = 0; p < feed.size(); ++p) {
+            if (!feed[p]) continue;
+            const Started& from = started_[feed[p]->from_block];
+            if (!from.usable) return;
+            channels[p] = from.streams[feed[p]->from_port].size();
+        }
+        const std::optional<std::size_t> instances = instance_count(block, feed, channels);
+        if (!instances) return;
+        std::vector<std::string> labels;
+        if (*instances > 1)
+            for (std::size_t p = 0; p < feed.size() && labels.empty(); ++p)
+                if (channels[p] == *instances)
+                    labels = channel_labels(upstream(feed[p]).streams[feed[p]->from_port]);
+
+        Started& result = started_[c];
+        result.streams.assign(block.outputs.size(), {});
+        result.channels.assign(block.outputs.size(), {});
+        for (std::size_t lane = 0; lane < *instances; ++lane)
+            if (!start_instance(block, feed, channels, *instances > 1 ? &labels[lane] : nullptr,
+                                lane, result))
+                return;
+        result.usable = true;
+    }
+
+private:
+    struct ChannelRef {
+        std::size_t block, port; // in the plan
+    };
+    struct Started {
+        bool usable = false;
+        std::vector<std::vector<StreamInfo>> streams; // per output port, per channel
+        std::vector<std::vector<ChannelRef>> channels;
+    };
+
+    const Started& upstream(const PlannedEdge* e) const { return started_[e->from_block]; }
+
+    std::string stream_name(const ChannelRef& ref) const {
+        const PlannedBlock& b = plan_.blocks[ref.block];
+        return b.name + "." + b.output_ports[ref.port].name;
+    }
+
+    // How many instances the block runs as: one per channel of its multichannel inputs when it
+    // is applied per channel, else one; nothing when the inputs do not fit its ports.
+    std::optional<std::size_t> instance_count(const Candidate& block,
+                                              const std::vector<const PlannedEdge*>& feed,
+                                              const std::vector<std::size_t>& channels) {
+        const BlockSpec& spec = block.registered->spec;
+        const std::string& name = block.entry->name;
+        bool ok = true;
+        std::size_t instances = 1;
+        for (std::size_t p = 0; p < feed.size(); ++p) {
+            if (!feed[p]) continue;
+            const std::size_t want = block.inputs[p].channels, have = channels[p];
+            if (spec.per_channel()) {
+                if (have == 1 || have == instances) continue;
+                if (instances == 1) {
+                    instances = have;
+                    continue;
+                }
+                out_.error(feed[p]->where,
+                           "'" + name + "' (" + spec.type +
+                               ") is applied per channel, but its inputs carry " +
+                               std::to_string(instances) + " and " + std::to_string(have) +
+                               " channels",
+                           "give its multichannel inputs one channel count ('pick' the channels "
+                           "you need), or feed it one channel");
+                ok = false;
+            } else if (want != any_channels && want != have) {
+                out_.error(feed[p]->where,
+                           "'" + name + "." + block.inputs[p].name + "' takes " +
+                               channel_count_text(want) + ", but '" +
+                               stream_name(upstream(feed[p]).channels[feed[p]->from_port][0]) +
+                               "' is a stream of " + channel_count_text(have),
+                           want == 1 ? "pick one channel with a 'pick' block"
+                                     : "group " + channel_count_text(want) +
+                                           " into one stream (csv_source's streams, or a "
+                                           "'merge' block)");
+                ok = false;
+            }
+        }
+        if (!ok) return std::nullopt;
+        if (instances == 1 && has_channel_placeholder(block.params->params, spec)) {
+            for (const auto& [key, value] : block.params->params.all())
+                if (is_path(spec.find_param(key)) && value.is_string() &&
+                    value.as_string().find(channel_placeholder) != std::string::npos)
+                    out_.error(value.where(),
+                               "'" + name + "." + key + "' names {channel}, but '" + name +
+                                   "' is not applied per channel (its inputs carry one channel)",
+                               "write the file's own name, or feed the block a multichannel "
+                               "stream");
+            return std::nullopt;
+        }
+        return instances;
+    }
+
+    static bool has_channel_placeholder(const Parameters& params, const BlockSpec& spec) {
+        for (const auto& [key, value] : params.all())
+            if (is_path(spec.find_param(key)) && value.is_string() &&
+                value.as_string().find(channel_placeholder) != std::string::npos)
+                return true;
+        return false;
+    }
+
+    // One instance's parameters: its channel put into file paths (an output file without
+    // {channel} gets ".CHANNEL" before its extension, so the instances never share a file).
+    std::optional<Parameters> instance_parameters(const Candidate& block,
+                                                  const std::string& channel) {
+        const BlockSpec& spec = block.registered->spec;
+        Value::Table values = block.params->params.all();
+        bool ok = true;
+        for (auto& [key, value] : values) {
+            const ParamSpec* p = spec.find_param(key);
+            if (!is_path(p) || !value.is_string()) continue;
+            std::string path = value.as_string();
+            if (path.find(channel_placeholder) != std::string::npos) {
+                path = replace_all(path, channel_placeholder, channel);
+            } else if (p->type == ParamType::output_path) {
+                const fs::path file(path);
+                path = (file.parent_path() /
+                        (file.stem().string() + "." + channel + file.extension().string()))
+                           .string();
+            }
+            std::error_code ec;
+            if (p->type == ParamType::input_path && !fs::is_regular_file(path, ec)) {
+                out_.error(value.where(),
+                           "input file '" + path + "' (channel " + channel + " of '" +
+                               block.entry->name + "') not found",
+                           "{channel} in the path stands for each channel's name in turn");
+                ok = false;
+            }
+            value = Value(path, value.where());
+        }
+        if (!ok) return std::nullopt;
+        return Parameters(std::move(values), block.params->params.block_location());
+    }
+
+    // Units, timing and rates of one instance's inputs against its ports.
+    bool check_inputs(const Candidate& block, const std::vector<const PlannedEdge*>& feed,
+                      const std::vector<std::vector<StreamInfo>>& inputs,
+                      const std::vector<std::vector<ChannelRef>>& sources) {
+        const BlockSpec& spec = block.registered->spec;
+        const std::string& name = block.entry->name;
+        bool ok = true;
+        const StreamInfo* first = nullptr;
+        for (std::size_t p = 0; p < feed.size(); ++p) {
+            if (!feed[p]) continue;
+            const PlannedEdge& e = *feed[p];
+            const std::string& want = block.inputs[p].unit;
+            for (std::size_t k = 0; k < inputs[p].size(); ++k) {
+                const StreamInfo& s = inputs[p][k];
+                if (want.empty() || s.unit.empty() || want == s.unit) continue;
+                out_.error(e.where,
+                           "unit mismatch: '" + stream_name(sources[p][k]) + "' carries " + s.unit +
+                               " but '" + name + "." + block.inputs[p].name + "' expects " + want,
+                           "insert a unit_convert block, or correct the source's unit");
+                ok = false;
+                break;
+            }
+            const StreamInfo& s = inputs[p].front();
+            if (spec.needs_uniform_rate && !s.is_uniform()) {
+                out_.error(e.where,
+                           "'" + name + "' (" + spec.type +
+                               ") needs uniformly sampled input, but this stream has irregular "
+                               "timestamps",
+                           "put a 'resample' block before it to bring the stream onto a "
+                           "uniform grid");
+                ok = false;
+            }
+            if (!first) {
+                first = &s;
+            } else if (spec.alignment == Alignment::aligned) {
+                if (!same_rate(first->sample_rate_hz, s.sample_rate_hz)) {
+                    out_.error(e.where,
+                               "sample-rate mismatch at '" + name +
+                                   "': " + rate_text(first->sample_rate_hz) + " on one input, " +
+                                   rate_text(s.sample_rate_hz) + " on '" + block.inputs[p].name +
+                                   "'",
+                               "the inputs of '" + spec.type +
+                                   "' must share one rate: resample or decimate one of them, or "
+                                   "use 'align'");
+                    ok = false;
+                } else if (first->timing != s.timing) {
+                    out_.error(e.where, "'" + name + "' mixes a uniform and an irregular input",
+                               "resample the irregular one onto a uniform grid first");
+                    ok = false;
+                }
+            }
+        }
+        return ok;
+    }
+
+    // The outputs a block starts with: copies of its first connected input, with as many
+    // channels as the port declares (any_channels: those of its first input of any count).
+    static std::vector<std::vector<StreamInfo>>
+    initial_outputs(const Candidate& block, const std::vector<std::vector<StreamInfo>>& inputs,
+                    const std::vector<std::size_t>& channels) {
+        const StreamInfo* first = nullptr;
+        const std::vector<StreamInfo>* any_input = nullptr;
+        for (std::size_t p = 0; p < inputs.size(); ++p) {
+            if (channels[p] == 0) continue;
+            if (!first) first = &inputs[p].front();
+            if (!any_input && block.inputs[p].channels == any_channels) any_input = &inputs[p];
+        }
+        std::vector<std::vector<StreamInfo>> outputs;
+        for (const PortSpec& port : block.outputs) {
+            const StreamInfo base = first ? *first : StreamInfo{};
+            if (port.channels == any_channels && any_input)
+                outputs.push_back(*any_input);
+            else
+                outputs.emplace_back(port.channels == any_channels ? 1 : port.channels, base);
+        }
+        return outputs;
+    }
+
+    // Rates, lengths and names of a started block's outputs; false on an invalid one.
+    bool settle_outputs(const Candidate& block, const StreamInfo* first, RateChange rate,
+                        std::vector<std::vector<StreamInfo>>& outputs) {
+        const BlockSpec& spec = block.registered->spec;
+        const std::string& name = block.entry->name;
+        if (rate.interpolation == 0 || rate.decimation == 0 ||
+            (!spec.changes_rate && (rate.interpolation != 1 || rate.decimation != 1))) {
+            out_.error(block.entry->where,
+                       "'" + name + "' declared an invalid rate change (plugin error)");
+            return false;
+        }
+        bool ok = true;
+        for (std::size_t p = 0; p < outputs.size(); ++p) {
+            const std::size_t declared = block.outputs[p].channels;
+            if ((declared != any_channels && outputs[p].size() != declared) ||
+                (spec.per_channel() && outputs[p].size() != 1)) {
+                out_.error(block.entry->where,
+                           "'" + name + "' output '" + block.outputs[p].name + "' has " +
+                               std::to_string(outputs[p].size()) + " channels, not the " +
+                               channel_count_text(declared) + " its port declares (plugin error)");
+                ok = false;
+            }
+            for (StreamInfo& s : outputs[p]) {
+                if (first && spec.changes_rate &&
+                    same_rate(s.sample_rate_hz, first->sample_rate_hz))
+                    s.sample_rate_hz = first->sample_rate_hz * rate.interpolation / rate.decimation;
+                // A fixed-ratio block makes ceil(n U / D) samples of n (spec.hpp, Production).
+                if (first && first->length && s.length == first->length &&
+                    spec.production == Production::fixed_ratio &&
+                    (rate.interpolation != 1 || rate.decimation != 1))
+                    s.length = (*first->length * rate.interpolation + rate.decimation - 1) /
+                               rate.decimation;
+                if (!(s.sample_rate_hz > 0) || !std::isfinite(s.sample_rate_hz)) {
+                    out_.error(
+                        block.entry->where,
+                        "'" + name + "' output '" + block.outputs[p].name +
+                            "' has no valid sample rate (" + rate_text(s.sample_rate_hz) + ")",
+                        spec.kind() == BlockKind::source ? "set the source's sample rate parameter"
+                                                         : "");
+                    ok = false;
+                    break;
+                }
+                if (!s.is_uniform() && rate.interpolation != 1) {
+                    out_.error(block.entry->where,
+                               "'" + name + "' cannot interpolate an irregular stream",
+                               "resample the stream onto a uniform grid first");
+                    ok = false;
+                    break;
+                }
+                if (s.name.empty()) s.name = name + "." + block.outputs[p].name;
+            }
+        }
+        return ok;
+    }
+
+    // Ports as the executor sees them: one per channel, "gyro[x]" for a multichannel port.
+    static std::vector<PortSpec> channel_ports(const std::vector<PortSpec>& ports,
+                                               const std::vector<std::vector<StreamInfo>>& streams,
+                                               std::vector<std::size_t>& first) {
+        std::vector<PortSpec> out;
+        first.clear();
+        for (std::size_t p = 0; p < ports.size(); ++p) {
+            first.push_back(out.size());
+            const std::vector<std::string> labels = channel_labels(streams[p]);
+            for (std::size_t k = 0; k < streams[p].size(); ++k) {
+                PortSpec port = ports[p];
+                if (streams[p].size() > 1) port.name += "[" + labels[k] + "]";
+                port.channels = 1;
+                out.push_back(std::move(port));
+            }
+        }
+        first.push_back(out.size());
+        return out;
+    }
+
+    bool start_instance(const Candidate& block, const std::vector<const PlannedEdge*>& feed,
+                        const std::vector<std::size_t>& channels, const std::string* lane_channel,
+                        std::size_t lane, Started& result) {
+        const BlockSpec& spec = block.registered->spec;
+        std::optional<Parameters> params =
+            lane_channel ? instance_parameters(block, *lane_channel) : block.params->params;
+        if (!params) return false;
+
+        // The instance's inputs: all channels, or for one instance of several its own channel
+        // (a single-channel input is shared by all).
+        std::vector<std::vector<StreamInfo>> inputs(feed.size(), {StreamInfo{}});
+        std::vector<std::vector<ChannelRef>> sources(feed.size());
+        std::vector<bool> connected(feed.size(), false);
+        std::vector<std::size_t> instance_channels(feed.size(), 0);
+        const StreamInfo* first = nullptr;
+        for (std::size_t p = 0; p < feed.size(); ++p) {
+            if (!feed[p]) continue;
+            const Started& from = upstream(feed[p]);
+            const auto& streams = from.streams[feed[p]->from_port];
+            const auto& refs = from.channels[feed[p]->from_port];
+            if (lane_channel) {
+                const std::size_t k = channels[p] == 1 ? 0 : lane;
+                inputs[p] = {streams[k]};
+                sources[p] = {refs[k]};
+            } else {
+                inputs[p] = streams;
+                sources[p] = refs;
+            }
+            connected[p] = true;
+            instance_channels[p] = inputs[p].size();
+            if (!first) first = &inputs[p].front();
+        }
+        if (!check_inputs(block, feed, inputs, sources)) return false;
+
+        const std::string name =
+            lane_channel ? block.entry->name + "[" + *lane_channel + "]" : block.entry->name;
+        StartContext ctx;
+        ContextAccess::setup(ctx,
+                             {&*params, name, inputs, connected,
+                              initial_outputs(block, inputs, instance_channels), plan_.chunk_size,
+                              options_.dry_run, plan_.scratch_dir, plan_.provenance});
+        auto report = [&](const ConfigError& e) {
+            out_.error(e.where().known() ? e.where() : block.entry->where,
+                       "'" + block.entry->name + "': " + e.what(), e.hint());
+        };
+        std::unique_ptr<Block> instance;
+        try {
+            instance = block.registered->registration.create();
+            instance->start(ctx);
+        } catch (const ConfigError& e) {
+            for (const ConfigError& p : ContextAccess::problems(ctx)) report(p);
+            report(e);
+            return false;
+        } catch (const std::exception& e) {
+            out_.error(block.entry->where,
+                       "'" + name + "' (" + spec.type + ") failed to start: " + e.what());
+            return false;
+        }
+        if (!ContextAccess::problems(ctx).empty()) {
+            for (const ConfigError& p : ContextAccess::problems(ctx)) report(p);
+            return false;
+        }
+        const RateChange rate = ContextAccess::rate_change(ctx);
+        std::vector<std::vector<StreamInfo>> outputs = std::move(ContextAccess::outputs(ctx));
+        if (!settle_outputs(block, first, rate, outputs)) return false;
+        if (lane_channel)
+            for (auto& port : outputs) port.front().channel = *lane_channel;
+
+        const std::size_t index = plan_.blocks.size();
+        PlannedBlock& b = plan_.blocks.emplace_back();
+        b.name = name;
+        b.registered = block.registered;
+        b.where = block.entry->where;
+        b.params = std::move(*params);
+        b.defaulted = block.params->defaulted;
+        b.missing_policy = chosen_missing_policy(spec, b.params);
+        b.input_ports = channel_ports(block.inputs, inputs, b.input_first);
+        b.output_ports = channel_ports(block.outputs, outputs, b.output_first);
+        b.input_edges.assign(b.input_ports.size(), std::nullopt);
+        b.output_edges.assign(b.output_ports.size(), {});
+        for (const auto& port : inputs) b.inputs.insert(b.inputs.end(), port.begin(), port.end());
+        for (const auto& port : outputs)
+            b.outputs.insert(b.outputs.end(), port.begin(), port.end());
+        b.rate = rate;
+        b.block = std::move(instance);
+
+        for (std::size_t p = 0; p < feed.size(); ++p)
+            for (std::size_t k = 0; k < sources[p].size(); ++k) {
+                const ChannelRef& from = sources[p][k];
+                const std::size_t port = b.input_first[p] + k;
+                b.input_edges[port] = plan_.edges.size();
+                plan_.blocks[from.block].output_edges[from.port].push_back(plan_.edges.size());
+                plan_.edges.push_back({from.block, from.port, index, port, feed[p]->where});
+            }
+        for (std::size_t p = 0; p < outputs.size(); ++p)
+            for (std::size_t k = 0; k < outputs[p].size(); ++k) {
+                result.streams[p].push_back(outputs[p][k]);
+                result.channels[p].push_back({index, b.output_first[p] + k});
+            }
+        return true;
+    }
+
+    Plan& plan_;
+    std::vector<Candidate>& candidates_;
+    const std::vector<PlannedEdge>& edges_;
+    const PlanOptions& options_;
+    Diagnostics& out_;
+    std::vector<Started> started_;
+};
+
+} // namespace
+
+Plan build_plan(GraphDocument document, const PluginRegistry& registry,
+                const PlanOptions& options) {
+    Diagnostics out;
+    registry.report_conflicts(out);
+
+    Plan plan;
+    plan.chunk_size = chosen_chunk_size(document, options, out);
+    std::map<std::string, std::size_t> index_of;
+    std::vector<Candidate> candidates = resolve_blocks(document, registry, options, index_of, out);
+    check_unique_names(candidates, out);
+    std::map<std::pair<std::size_t, std::size_t>, SourceLocation> fed; // (block, input) -> where
+    const std::vector<PlannedEdge> edges =
+        resolve_connections(document, candidates, index_of, fed, out);
+    check_inputs_connected(document, candidates, fed, out);
+    const Digraph graph = check_cycles(candidates, edges, out);
     if (!out.empty()) throw GraphError(std::move(out));
 
     // Topological order (Boost.Graph returns it reversed).
     std::vector<std::size_t> reversed;
     boost::topological_sort(graph, std::back_inserter(reversed));
-    std::vector<std::size_t> order(reversed.rbegin(), reversed.rend());
-    std::vector<std::size_t> position(candidates.size());
-    for (std::size_t i = 0; i < order.size(); ++i) position[order[i]] = i;
+    const std::vector<std::size_t> order(reversed.rbegin(), reversed.rend());
 
-    plan.blocks.resize(order.size());
-    for (std::size_t i = 0; i < order.size(); ++i) {
-        Candidate& c = candidates[order[i]];
-        PlannedBlock& b = plan.blocks[i];
-        b.name = c.entry->name;
-        b.registered = c.registered;
-        b.where = c.entry->where;
-        b.params = std::move(c.params->params);
-        b.defaulted = std::move(c.params->defaulted);
-        b.missing_policy = chosen_missing_policy(b.spec(), b.params);
-        b.input_ports = std::move(c.inputs);
-        b.output_ports = std::move(c.outputs);
-        b.input_edges.assign(b.input_ports.size(), std::nullopt);
-        b.output_edges.assign(b.output_ports.size(), {});
-        b.inputs.assign(b.input_ports.size(), StreamInfo{});
-    }
-    for (PlannedEdge e : edges) {
-        e.from_block = position[e.from_block];
-        e.to_block = position[e.to_block];
-        plan.blocks[e.to_block].input_edges[e.to_port] = plan.edges.size();
-        plan.blocks[e.from_block].output_edges[e.from_port].push_back(plan.edges.size());
-        plan.edges.push_back(e);
-    }
-    plan.provenance = make_provenance(document, plan.blocks, options);
+    plan.provenance = make_provenance(document, candidates, order, options);
     plan.strict_missing = options.strict_missing || document.strict_missing;
-
-    // Start every block in order; a block whose upstream failed is not started (its inputs are
-    // unknown), but independent branches still report their own errors.
-    std::vector<bool> usable(plan.blocks.size(), false);
-    const fs::path scratch = scratch_folder(options, out);
-    plan.scratch_dir = scratch;
-    for (std::size_t i = 0; i < plan.blocks.size(); ++i) {
-        PlannedBlock& b = plan.blocks[i];
-        const BlockSpec& spec = b.spec();
-        bool inputs_ok = true;
-        std::vector<bool> connected(b.input_ports.size(), false);
-        const StreamInfo* first_input = nullptr;
-        for (std::size_t p = 0; p < b.input_ports.size(); ++p) {
-            if (!b.input_edges[p]) continue;
-            const PlannedEdge& e = plan.edges[*b.input_edges[p]];
-            if (!usable[e.from_block]) {
-                inputs_ok = false;
-                continue;
-            }
-            connected[p] = true;
-            b.inputs[p] = plan.blocks[e.from_block].outputs[e.from_port];
-            const StreamInfo& s = b.inputs[p];
-            const std::string& want = b.input_ports[p].unit;
-            if (!want.empty() && !s.unit.empty() && want != s.unit) {
-                out.error(e.where,
-                          "unit mismatch: '" + plan.blocks[e.from_block].name + "." +
-                              plan.blocks[e.from_block].output_ports[e.from_port].name +
-                              "' carries " + s.unit + " but '" + b.name + "." +
-                              b.input_ports[p].name + "' expects " + want,
-                          "insert a unit_convert block, or correct the source's unit");
-                inputs_ok = false;
-            }
-            if (spec.needs_uniform_rate && !s.is_uniform()) {
-                out.error(
-                    e.where,
-                    "'" + b.name + "' (" + spec.type +
-                        ") needs uniformly sampled input, but this stream has irregular timestamps",
-                    "put a 'resample' block before it to bring the stream onto a uniform grid");
-                inputs_ok = false;
-            }
-            if (!first_input) {
-                first_input = &b.inputs[p];
-            } else if (spec.alignment == Alignment::aligned) {
-                if (!same_rate(first_input->sample_rate_hz, s.sample_rate_hz)) {
-                    out.error(e.where,
-                              "sample-rate mismatch at '" + b.name +
-                                  "': " + rate_text(first_input->sample_rate_hz) +
-                                  " on one input, " + rate_text(s.sample_rate_hz) + " on '" +
-                                  b.input_ports[p].name + "'",
-                              "the inputs of '" + spec.type +
-                                  "' must share one rate: resample or decimate one of them, or use "
-                                  "'align'");
-                    inputs_ok = false;
-                } else if (first_input->timing != s.timing) {
-                    out.error(e.where, "'" + b.name + "' mixes a uniform and an irregular input",
-                              "resample the irregular one onto a uniform grid first");
-                    inputs_ok = false;
-                }
-            }
-        }
-        if (!inputs_ok) continue;
-
-        std::unique_ptr<Block> instance;
-        StartContext ctx;
-        std::vector<StreamInfo> outputs(b.output_ports.size(),
-                                        first_input ? *first_input : StreamInfo{});
-        ContextAccess::setup(ctx, {&b.params, b.name, b.inputs, connected, outputs, plan.chunk_size,
-                                   options.dry_run, scratch, plan.provenance});
-        auto report = [&](const ConfigError& e) {
-            out.error(e.where().known() ? e.where() : b.where, "'" + b.name + "': " + e.what(),
-                      e.hint());
-        };
-        try {
-            instance = b.registered->registration.create();
-            instance->start(ctx);
-        } catch (const ConfigError& e) {
-            for (const ConfigError& p : ContextAccess::problems(ctx)) report(p);
-            report(e);
-            continue;
-        } catch (const std::exception& e) {
-            out.error(b.where, "'" + b.name + "' (" + spec.type + ") failed to start: " + e.what());
-            continue;
-        }
-        if (!ContextAccess::problems(ctx).empty()) {
-            for (const ConfigError& p : ContextAccess::problems(ctx)) report(p);
-            continue;
-        }
-        b.rate = ContextAccess::rate_change(ctx);
-        b.outputs = ContextAccess::outputs(ctx);
-        if (b.rate.interpolation == 0 || b.rate.decimation == 0 ||
-            (!spec.changes_rate && (b.rate.interpolation != 1 || b.rate.decimation != 1))) {
-            out.error(b.where, "'" + b.name + "' declared an invalid rate change (plugin error)");
-            continue;
-        }
-        bool outputs_ok = true;
-        for (std::size_t p = 0; p < b.outputs.size(); ++p) {
-            StreamInfo& s = b.outputs[p];
-            if (first_input && spec.changes_rate &&
-                same_rate(s.sample_rate_hz, first_input->sample_rate_hz))
-                s.sample_rate_hz =
-                    first_input->sample_rate_hz * b.rate.interpolation / b.rate.decimation;
-            // A fixed-ratio block makes ceil(n U / D) samples of n (spec.hpp, Production).
-            if (first_input && first_input->length && s.length == first_input->length &&
-                spec.production == Production::fixed_ratio &&
-                (b.rate.interpolation != 1 || b.rate.decimation != 1))
-                s.length = (*first_input->length * b.rate.interpolation + b.rate.decimation - 1) /
-                           b.rate.decimation;
-            if (!(s.sample_rate_hz > 0) || !std::isfinite(s.sample_rate_hz)) {
-                out.error(b.where,
-                          "'" + b.name + "' output '" + b.output_ports[p].name +
-                              "' has no valid sample rate (" + rate_text(s.sample_rate_hz) + ")",
-                          spec.kind() == BlockKind::source
-                              ? "set the source's sample rate parameter"
-                              : "");
-                outputs_ok = false;
-            }
-            if (!s.is_uniform() && b.rate.interpolation != 1) {
-                out.error(b.where, "'" + b.name + "' cannot interpolate an irregular stream",
-                          "resample the stream onto a uniform grid first");
-                outputs_ok = false;
-            }
-            if (s.name.empty()) s.name = b.name + "." + b.output_ports[p].name;
-        }
-        if (!outputs_ok) continue;
-        b.block = std::move(instance);
-        usable[i] = true;
-    }
+    plan.scratch_dir = scratch_folder(options, out);
+    BlockStarter starter{plan, candidates, edges, options, out};
+    for (std::size_t c : order) starter.start(c);
     if (!out.empty()) throw GraphError(std::move(out));
     plan.document = std::move(document);
     return plan;

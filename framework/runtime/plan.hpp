@@ -37,16 +37,21 @@ struct PlannedEdge {
     SourceLocation where;
 };
 
+/// A block instance as the executor runs it. A block applied per channel to a C-channel stream is
+/// C instances, named "NAME[CHANNEL]".
 struct PlannedBlock {
     std::string name;
     const RegisteredBlock* registered = nullptr;
     SourceLocation where;
     Parameters params;
-    std::vector<std::string> defaulted;              ///< parameters that took their spec's default
-    std::vector<PortSpec> input_ports, output_ports; ///< the spec's, or named by a parameter
+    std::vector<std::string> defaulted; ///< parameters that took their spec's default
+    /// One per channel: the spec's ports (or those a parameter names), a multichannel port
+    /// once per channel ("gyro[x]"); input_first[p] is the spec port p's first (size ports + 1).
+    std::vector<PortSpec> input_ports, output_ports;
+    std::vector<std::size_t> input_first, output_first;
     std::unique_ptr<Block> block;
-    std::vector<std::optional<std::size_t>> input_edges; ///< per input port
-    std::vector<std::vector<std::size_t>> output_edges;  ///< per output port
+    std::vector<std::optional<std::size_t>> input_edges; ///< per input channel
+    std::vector<std::vector<std::size_t>> output_edges;  ///< per output channel
     std::vector<StreamInfo> inputs, outputs;
     RateChange rate;
     MissingPolicy missing_policy = MissingPolicy::undeclared; ///< its `on_missing`

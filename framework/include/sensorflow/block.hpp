@@ -45,10 +45,25 @@ public:
 
     std::size_t input_count() const { return inputs_.size(); }
     bool input_connected(std::size_t port) const { return connected_[port]; }
-    const StreamInfo& input(std::size_t port) const { return inputs_[port]; }
+    /// The input's stream (its first channel's, for a multichannel input).
+    const StreamInfo& input(std::size_t port) const { return inputs_[port].front(); }
+    /// Channels the input carries (0 when unconnected); only vector ports see more than one.
+    std::size_t input_channels(std::size_t port) const {
+        return connected_[port] ? inputs_[port].size() : 0;
+    }
+    const StreamInfo& input(std::size_t port, std::size_t channel) const {
+        return inputs_[port][channel];
+    }
 
     std::size_t output_count() const { return outputs_.size(); }
-    StreamInfo& output(std::size_t port) { return outputs_[port]; }
+    StreamInfo& output(std::size_t port) { return outputs_[port].front(); }
+    StreamInfo& output(std::size_t port, std::size_t channel) { return outputs_[port][channel]; }
+    std::size_t output_channels(std::size_t port) const { return outputs_[port].size(); }
+    /// Gives a vector output port of any_channels (or a grouped port) its channel count; new
+    /// channels start as copies of the first. Name them with output(port, c).channel.
+    void set_output_channels(std::size_t port, std::size_t channels) {
+        outputs_[port].resize(channels == 0 ? 1 : channels, outputs_[port].front());
+    }
 
     /// Declares the outputs' rate relative to the inputs (blocks whose spec is rate_changing()).
     /// The runtime scales the outputs' sample rates accordingly after start() returns, unless the
@@ -75,9 +90,9 @@ private:
     friend class runtime::ContextAccess;
     const Parameters* params_ = nullptr;
     std::string instance_name_;
-    std::vector<StreamInfo> inputs_;
+    std::vector<std::vector<StreamInfo>> inputs_; // per port, per channel (one if unconnected)
     std::vector<bool> connected_;
-    std::vector<StreamInfo> outputs_;
+    std::vector<std::vector<StreamInfo>> outputs_;
     RateChange rate_change_{};
     std::size_t chunk_size_ = 0;
     bool dry_run_ = false;
@@ -86,47 +101,67 @@ private:
     std::vector<ConfigError> problems_;
 };
 
-/// Given to process(), one call per chunk.
+/// Given to process(), one call per chunk. Ports are the spec's; a multichannel port's channels
+/// are separate spans of equal length (in(port, c)), so per-channel code needs no stride.
 class ProcessContext {
 public:
     /// Input samples (empty for an unconnected optional input).
-    std::span<const double> in(std::size_t port) const { return in_[port]; }
+    std::span<const double> in(std::size_t port, std::size_t channel = 0) const {
+        return in_[in_first_[port] + channel];
+    }
+    std::size_t in_channels(std::size_t port) const {
+        return in_first_[port + 1] - in_first_[port];
+    }
     /// Timestamps of in(port) in seconds, only for irregular streams (empty for uniform ones).
-    std::span<const double> in_time(std::size_t port) const { return in_time_[port]; }
+    std::span<const double> in_time(std::size_t port) const { return in_time_[in_first_[port]]; }
     /// Index in its stream of the first sample of in(port): for error messages and uniform time.
-    std::uint64_t in_position(std::size_t port) const { return in_position_[port]; }
+    std::uint64_t in_position(std::size_t port) const { return in_position_[in_first_[port]]; }
     /// True when no input will follow what this call holds (the block's last call with data).
     bool end_of_input() const { return end_of_input_; }
     /// Independent inputs: true when in(port) holds everything that input will ever deliver.
-    bool in_ended(std::size_t port) const { return in_ended_[port]; }
+    bool in_ended(std::size_t port) const { return in_ended_[in_first_[port]]; }
 
     /// Output samples. Fixed-ratio blocks fill the whole span; variable-production blocks may fill
     /// a prefix and say how much with produce().
-    std::span<double> out(std::size_t port) const { return out_[port]; }
+    std::span<double> out(std::size_t port, std::size_t channel = 0) const {
+        return out_[out_first_[port] + channel];
+    }
+    std::size_t out_channels(std::size_t port) const {
+        return out_first_[port + 1] - out_first_[port];
+    }
     /// Timestamps for out(port) when the output is irregular and the block produces variably
-    /// (fixed-ratio blocks get their inputs' timestamps carried over by the runtime).
-    std::span<double> out_time(std::size_t port) const { return out_time_[port]; }
+    /// (fixed-ratio blocks get their inputs' timestamps carried over by the runtime). Every
+    /// channel of a port shares them.
+    std::span<double> out_time(std::size_t port) const { return out_time_[out_first_[port]]; }
     /// Index in its stream of the first sample of out(port).
-    std::uint64_t out_position(std::size_t port) const { return out_position_[port]; }
+    std::uint64_t out_position(std::size_t port) const { return out_position_[out_first_[port]]; }
 
-    /// Variable production: `count` samples of out(port) (and out_time(port)) are valid.
-    void produce(std::size_t port, std::size_t count) { produced_[port] = count; }
+    /// Variable production: `count` samples of out(port) (every channel, and out_time(port)) are
+    /// valid.
+    void produce(std::size_t port, std::size_t count) {
+        for (std::size_t i = out_first_[port]; i < out_first_[port + 1]; ++i) produced_[i] = count;
+    }
     /// The same count on every output.
     void produce_all(std::size_t count) {
         for (auto& p : produced_) p = count;
     }
     /// Independent inputs: only the first `count` samples of in(port) were used; the rest is
     /// offered again next call.
-    void consume(std::size_t port, std::size_t count) { consumed_[port] = count; }
+    void consume(std::size_t port, std::size_t count) {
+        for (std::size_t i = in_first_[port]; i < in_first_[port + 1]; ++i) consumed_[i] = count;
+    }
     /// Sources and whole-record blocks: nothing more will be produced after this call.
     void finish_stream() { stream_finished_ = true; }
 
 private:
     friend class runtime::ContextAccess;
+    // Indexed by channel over all ports; in_first_[port] is a port's first channel (size
+    // ports + 1), so a scalar block's ports and channels coincide.
     std::vector<std::span<const double>> in_, in_time_;
     std::vector<std::uint64_t> in_position_, out_position_;
     std::vector<std::span<double>> out_, out_time_;
     std::vector<std::size_t> produced_, consumed_;
+    std::vector<std::size_t> in_first_, out_first_;
     std::vector<bool> in_ended_;
     bool end_of_input_ = false;
     bool stream_finished_ = false;

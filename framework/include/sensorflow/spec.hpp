@@ -14,8 +14,10 @@
 #include "sensorflow/missing.hpp"
 #include "sensorflow/value.hpp"
 
+#include <cstddef>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace sensorflow {
@@ -31,6 +33,8 @@ enum class ParamType {
     table,       ///< nested table, read by the block through Value (e.g. a model)
     input_path,  ///< a file to read: relative to the graph file's folder (or, from --set, the cwd)
     output_path, ///< a file to write: relative to the run's output folder
+                 ///< (in both, `{channel}` stands for the channel of a block applied per channel;
+                 ///< such a block's output file without it gets ".CHANNEL" before its extension)
     any,         ///< anything; the block checks it
 };
 
@@ -81,11 +85,25 @@ private:
     }
 };
 
+/// In a file parameter of a block applied per channel: the channel's name.
+inline constexpr std::string_view channel_placeholder = "{channel}";
+
+/// A port's channel count for PortSpec::channels: any number, which the block reads in start().
+inline constexpr std::size_t any_channels = 0;
+
+/// A port. A stream carries one or more channels per sample (a 3-axis gyro: x, y, z), all at one
+/// rate and timing. A block whose ports are all scalar (channels = 1) is applied per channel: given
+/// a C-channel stream, the runtime runs C instances of it, one per channel, and gathers their
+/// outputs into C-channel streams (scalar inputs beside it are shared by all C). A block with any
+/// vector port (channels != 1) sees the channels itself (StartContext::input_channels,
+/// ProcessContext::in(port, channel)), and a count that differs from its ports' is an error at
+/// the connection.
 struct PortSpec {
     std::string name;
     std::string doc;
-    std::string unit;      ///< unit an input requires ("degC"); empty accepts any unit
-    bool optional = false; ///< an input that may stay unconnected
+    std::string unit;         ///< unit an input requires ("degC"); empty accepts any unit
+    bool optional = false;    ///< an input that may stay unconnected
+    std::size_t channels = 1; ///< channels per sample: 1, a fixed count, or any_channels
 };
 
 enum class BlockKind { source, transform, sink };
@@ -125,6 +143,11 @@ public:
     /// this string-list parameter, in order: a CSV source's outputs are its column names.
     std::string output_ports_param, input_ports_param;
     std::string ports_param_doc; ///< doc given to every generated port
+    std::size_t ports_param_channels = 1; ///< channels of every generated port
+    /// When set, further output ports follow those above: one per key of this table parameter,
+    /// whose value lists what the port's channels are (a CSV source's grouped columns). The block
+    /// gives each its channel count with StartContext::set_output_channels.
+    std::string output_groups_param;
     bool changes_rate = false;     ///< may call StartContext::set_rate_change
     bool needs_uniform_rate = false; ///< refuses irregular (timestamped) input streams
     /// What the block does with missing (NaN) input samples (sensorflow/missing.hpp). Every block
@@ -144,6 +167,23 @@ public:
         outputs.push_back({std::move(name), std::move(doc), {}, false});
         return std::move(*this);
     }
+    /// An input of `channels` channels (or any_channels) per sample, e.g. a 3-axis rate.
+    BlockSpec&& vector_input(std::string name, std::string doc, std::size_t channels,
+                             std::string unit = {}) && {
+        inputs.push_back({std::move(name), std::move(doc), std::move(unit), false, channels});
+        return std::move(*this);
+    }
+    BlockSpec&& optional_vector_input(std::string name, std::string doc, std::size_t channels,
+                                      std::string unit = {}) && {
+        inputs.push_back({std::move(name), std::move(doc), std::move(unit), true, channels});
+        return std::move(*this);
+    }
+    /// An output of `channels` channels; any_channels: as many as the block's first connected
+    /// input of any_channels, unless start() sets another count (set_output_channels).
+    BlockSpec&& vector_output(std::string name, std::string doc, std::size_t channels) && {
+        outputs.push_back({std::move(name), std::move(doc), {}, false, channels});
+        return std::move(*this);
+    }
     BlockSpec&& param(ParamSpec p) && { params.push_back(std::move(p)); return std::move(*this); }
     BlockSpec&& variable_production() && { production = Production::variable; return std::move(*this); }
     BlockSpec&& independent_inputs() && {
@@ -161,6 +201,15 @@ public:
         ports_param_doc = std::move(port_doc);
         return std::move(*this);
     }
+    /// The generated ports (outputs_named_by, inputs_named_by) take this channel count.
+    BlockSpec&& named_ports_channels(std::size_t channels) && {
+        ports_param_channels = channels;
+        return std::move(*this);
+    }
+    BlockSpec&& output_groups_named_by(std::string param) && {
+        output_groups_param = std::move(param);
+        return std::move(*this);
+    }
     BlockSpec&& rate_changing() && { changes_rate = true; return std::move(*this); }
     BlockSpec&& uniform_rate_only() && { needs_uniform_rate = true; return std::move(*this); }
     BlockSpec&& on_missing(MissingPolicy policy, std::string what_it_does) && {
@@ -172,6 +221,14 @@ public:
         if (inputs.empty() && input_ports_param.empty()) return BlockKind::source;
         if (outputs.empty() && output_ports_param.empty()) return BlockKind::sink;
         return BlockKind::transform;
+    }
+    /// True when every port is scalar, so that the runtime applies the block per channel.
+    bool per_channel() const {
+        if (ports_param_channels != 1 || !output_groups_param.empty()) return false;
+        for (const auto* list : {&inputs, &outputs})
+            for (const PortSpec& p : *list)
+                if (p.channels != 1) return false;
+        return true;
     }
     const ParamSpec* find_param(std::string_view name) const {
         for (const auto& p : params)

@@ -15,6 +15,8 @@ enum class Timing {
 
 struct StreamInfo {
     std::string name;              ///< what the stream is, e.g. "gyro_z"
+    /// The channel's short name within a multichannel stream ("x"); empty for a scalar stream.
+    std::string channel;
     std::string unit;              ///< e.g. "deg/s", "degC"; empty when unknown or dimensionless
     double sample_rate_hz = 0.0;   ///< exact for uniform streams, nominal for irregular ones
     Timing timing = Timing::uniform;
