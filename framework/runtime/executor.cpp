@@ -281,6 +281,11 @@ private:
         }
     }
 
+    static std::size_t first_channel(const Node& n, std::size_t channel) {
+        const auto& first = n.planned->output_first;
+        return *(std::upper_bound(first.begin(), first.end(), channel) - 1);
+    }
+
     void commit_outputs(Node& n, std::size_t capacity) {
         for (std::size_t p = 0; p < n.outputs.size(); ++p) {
             const std::size_t count = ContextAccess::produced(n.ctx, p);
@@ -295,6 +300,11 @@ private:
                                     std::to_string(buf.end_position() + i) +
                                     " was never written, though the block produced " +
                                     std::to_string(count) + " samples (plugin error)");
+            // A multichannel port's channels share the timestamps the block wrote to its first.
+            const std::size_t first = first_channel(n, p);
+            if (buf.timed && first != p)
+                std::copy_n(ContextAccess::out_channel_time(n.ctx, first).data(), count,
+                            buf.time.data() + buf.size);
             track_missing(buf, count);
             buf.size += count;
             n.produced_total[p] += count;

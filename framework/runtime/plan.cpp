@@ -472,6 +472,14 @@ private:
 
     const Started& upstream(const PlannedEdge* e) const { return started_[e->from_block]; }
 
+    static std::size_t started_lanes(const std::vector<const PlannedEdge*>& feed,
+                                     const std::vector<std::size_t>& channels) {
+        std::size_t lanes = 1;
+        for (std::size_t p = 0; p < feed.size(); ++p)
+            if (feed[p]) lanes = std::max(lanes, channels[p]);
+        return lanes;
+    }
+
     std::string stream_name(const ChannelRef& ref) const {
         const PlannedBlock& b = plan_.blocks[ref.block];
         return b.name + "." + b.output_ports[ref.port].name;
@@ -796,6 +804,8 @@ private:
         const std::size_t index = plan_.blocks.size();
         PlannedBlock& b = plan_.blocks.emplace_back();
         b.name = name;
+        b.lane = lane;
+        b.lanes = lane_channel ? started_lanes(feed, channels) : 1;
         b.registered = block.registered;
         b.where = block.entry->where;
         b.params = std::move(*params);

@@ -41,6 +41,7 @@ struct PlannedEdge {
 /// C instances, named "NAME[CHANNEL]".
 struct PlannedBlock {
     std::string name;
+    std::size_t lane = 0, lanes = 1; ///< which of a per-channel block's instances this is
     const RegisteredBlock* registered = nullptr;
     SourceLocation where;
     Parameters params;

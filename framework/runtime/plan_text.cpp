@@ -47,7 +47,21 @@ void print_plan(const Plan& plan, std::ostream& out) {
     out << "execution order:\n";
     for (std::size_t i = 0; i < plan.blocks.size(); ++i) {
         const PlannedBlock& b = plan.blocks[i];
-        out << "  " << (i + 1) << ". " << b.name << " (" << b.spec().type << ")\n";
+        out << "  " << (i + 1) << ". " << b.name << " (" << b.spec().type << ")";
+        if (b.lanes > 1 && b.lane == 0)
+            out << ", applied per channel: " << b.lanes << " instances";
+        out << "\n";
+        if (b.lane > 0) { // the instances differ only in their channel
+            for (std::size_t p = 0; p < b.input_edges.size(); ++p) {
+                if (!b.input_edges[p]) continue;
+                const PlannedEdge& e = plan.edges[*b.input_edges[p]];
+                const PlannedBlock& from = plan.blocks[e.from_block];
+                out << "       in  " << b.input_ports[p].name << " <- " << from.name << "."
+                    << from.output_ports[e.from_port].name << "\n";
+            }
+            out << "       as " << plan.blocks[i - b.lane].name << " otherwise\n";
+            continue;
+        }
         for (std::size_t p = 0; p < b.input_edges.size(); ++p) {
             if (!b.input_edges[p]) {
                 out << "       in  " << b.input_ports[p].name << ": not connected\n";

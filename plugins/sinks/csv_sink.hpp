@@ -1,4 +1,4 @@
-// `csv_sink`: writes aligned streams as CSV columns, named after its input ports. The file
+// `csv_sink`: writes aligned streams as CSV columns, named after its input ports (and channels). The file
 // appears only when the run completes (written to a temporary, renamed at the end).
 #pragma once
 
@@ -15,7 +15,9 @@ public:
                         "a missing sample is written as it is, by default as nan (reads back "
                         "as NaN in numpy, pandas and csv_source), or as an empty cell with "
                         "missing_as = \"empty\"")
-            .inputs_named_by("columns", "a column of the file")
+            .inputs_named_by("columns", "a column of the file (one per channel, NAME_CHANNEL, "
+                                        "for a multichannel stream)")
+            .named_ports_channels(any_channels)
             .param(ParamSpec::output_file("path", "the CSV file to write").require())
             .param(
                 ParamSpec::strings("columns", "column (and input port) names, in order").require())
@@ -32,9 +34,17 @@ public:
         rate_ = ctx.input(0).sample_rate_hz;
         t0_ = ctx.input(0).start_time_s;
         std::string header = with_time_ ? "time_s" : "";
-        for (const std::string& c : p.strings("columns")) header += (header.empty() ? "" : ",") + c;
+        const std::vector<std::string> names = p.strings("columns");
+        for (std::size_t port = 0; port < names.size(); ++port)
+            for (std::size_t c = 0; c < ctx.input_channels(port); ++c) {
+                const std::string& channel = ctx.input(port, c).channel;
+                header += (header.empty() ? "" : ",") + names[port];
+                if (ctx.input_channels(port) > 1)
+                    header += "_" + (channel.empty() ? std::to_string(c) : channel);
+                columns_.push_back({port, c});
+            }
         header_ = header + "\n";
-        columns_ = ctx.input_count();
+        inputs_.resize(columns_.size());
         empty_missing_ = p.string("missing_as") == "empty";
     }
     void process(ProcessContext& ctx) override {
@@ -42,8 +52,10 @@ public:
             file_.write(header_);
             header_.clear();
         }
-        const std::size_t n = ctx.in(0).size(), columns = columns_;
+        const std::size_t n = ctx.in(0).size(), columns = columns_.size();
         const auto time = ctx.in_time(0);
+        for (std::size_t c = 0; c < columns; ++c)
+            inputs_[c] = ctx.in(columns_[c].first, columns_[c].second);
         for (std::size_t i = 0; i < n; ++i) {
             if (with_time_) {
                 file_.write_number(time.empty()
@@ -53,7 +65,7 @@ public:
             }
             for (std::size_t c = 0; c < columns; ++c) {
                 if (c) file_.write(",");
-                const double v = ctx.in(c)[i];
+                const double v = inputs_[c][i];
                 if (!(empty_missing_ && is_missing(v))) file_.write_number(v);
             }
             file_.write("\n");
@@ -70,7 +82,8 @@ private:
     std::string header_;
     bool with_time_ = true, empty_missing_ = false;
     double rate_ = 1.0, t0_ = 0.0;
-    std::size_t columns_ = 0;
+    std::vector<std::pair<std::size_t, std::size_t>> columns_; // port, channel
+    std::vector<std::span<const double>> inputs_;
 };
 
 } // namespace sensorflow::sinks

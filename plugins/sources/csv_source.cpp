@@ -26,10 +26,17 @@ BlockSpec CsvSource::spec() {
                "reads in the C locale (1e3, +2.5E+2, inf), quoted or not; a UTF-8 byte-order "
                "mark is skipped.")
         .outputs_named_by("columns", "the column's values")
+        .output_groups_named_by("streams")
         .param(ParamSpec::input_file("path", "the CSV file").require())
-        .param(
-            ParamSpec::any("columns", "columns to read: names from the header, or numbers from 1")
-                .require())
+        .param(ParamSpec::any("columns",
+                              "columns to read as one-channel streams: names from the header, "
+                              "or numbers from 1"))
+        .param(ParamSpec::table(
+            "streams", "multichannel streams, each a list of columns, e.g. gyro = [\"gyro_x\", "
+                       "\"gyro_y\", \"gyro_z\"]; the channels are named after the columns "
+                       "without the part they share (x, y, z)"))
+        .param(ParamSpec::table("stream_units",
+                                "unit of each multichannel stream, e.g. gyro = \"deg/s\""))
         .param(ParamSpec::real("sample_rate_hz",
                                "sample rate, when there is no time column (nominal otherwise)")
                    .in_unit("Hz")
@@ -68,20 +75,50 @@ BlockSpec CsvSource::spec() {
 void CsvSource::start(StartContext& ctx) {
     const Parameters& p = ctx.params();
     path_ = p.string("path");
-    const Value& cols = p.value("columns");
-    if (!cols.is_array() || cols.as_array().empty())
-        p.fail("columns", "must be a non-empty list of column names or numbers",
-               "e.g. columns = [\"gyro_z\"]");
     // Independent problems are reported together (ctx.problem), before the file is opened.
-    for (const Value& c : cols.as_array()) {
-        if (c.is_string())
-            columns_.push_back(c.as_string());
-        else if (c.is_integer() && c.as_integer() >= 1)
-            columns_.push_back(std::to_string(c.as_integer()));
-        else
-            ctx.problem(ConfigError("a column is a name or a number from 1, not " + c.to_toml(),
-                                    c.where()));
+    auto column_name = [&](const Value& c) -> std::optional<std::string> {
+        if (c.is_string()) return c.as_string();
+        if (c.is_integer() && c.as_integer() >= 1) return std::to_string(c.as_integer());
+        ctx.problem(
+            ConfigError("a column is a name or a number from 1, not " + c.to_toml(), c.where()));
+        return std::nullopt;
+    };
+    std::size_t scalar_columns = 0;
+    if (p.has("columns")) {
+        const Value& cols = p.value("columns");
+        if (!cols.is_array() || cols.as_array().empty())
+            p.fail("columns", "must be a non-empty list of column names or numbers",
+                   "e.g. columns = [\"gyro_z\"]");
+        for (const Value& c : cols.as_array())
+            if (auto name = column_name(c)) {
+                channel_of_.push_back({scalar_columns++, 0});
+                columns_.push_back(*name);
+            }
     }
+    std::vector<std::vector<std::string>> groups;
+    if (p.has("streams")) {
+        std::size_t port = ctx.output_count() - p.value("streams").as_table().size();
+        for (const auto& [key, list] : p.value("streams").as_table()) {
+            if (!list.is_array() || list.as_array().empty()) {
+                ctx.problem(ConfigError("streams." + key + " must be a non-empty list of columns",
+                                        list.where(), "e.g. gyro = [\"gx\", \"gy\", \"gz\"]"));
+                ++port;
+                continue;
+            }
+            groups.emplace_back();
+            for (const Value& c : list.as_array())
+                if (auto name = column_name(c)) {
+                    channel_of_.push_back({port, groups.back().size()});
+                    groups.back().push_back(*name);
+                    columns_.push_back(*name);
+                }
+            ++port;
+        }
+    }
+    if (columns_.empty() && !ctx.has_problems())
+        throw ConfigError("csv_source reads nothing: give columns or streams", p.block_location(),
+                          "add columns = [\"gyro_z\"], or streams = { gyro = [\"gx\", \"gy\", "
+                          "\"gz\"] }");
     const std::string delimiter = p.string("delimiter");
     if (delimiter.size() != 1)
         ctx.problem(
@@ -110,9 +147,25 @@ void CsvSource::start(StartContext& ctx) {
     std::vector<std::string> units;
     if (p.has("units")) {
         units = p.strings("units");
-        if (units.size() != cols.as_array().size())
+        if (units.size() != scalar_columns)
             ctx.problem(p.error("units", "has " + std::to_string(units.size()) + " entries for " +
-                                             std::to_string(cols.as_array().size()) + " columns"));
+                                             std::to_string(scalar_columns) + " columns"));
+    }
+    std::vector<std::string> group_units(groups.size());
+    if (p.has("stream_units")) {
+        const auto& table = p.value("stream_units").as_table();
+        for (const auto& [key, unit] : table) {
+            const auto& names = p.value("streams").as_table();
+            std::size_t g = 0;
+            while (g < names.size() && names[g].first != key) ++g;
+            if (g == names.size() || !unit.is_string())
+                ctx.problem(ConfigError("stream_units." + key +
+                                            (g == names.size() ? " names no stream of streams"
+                                                               : " must be a unit string"),
+                                        unit.where(), "e.g. stream_units = { gyro = \"deg/s\" }"));
+            else if (g < group_units.size())
+                group_units[g] = unit.as_string();
+        }
     }
     if (ctx.has_problems()) return;
     const std::vector<std::string> names = columns_;
@@ -160,18 +213,50 @@ void CsvSource::start(StartContext& ctx) {
                          steps.end());
         if (rate == 0.0) rate = 1.0 / steps[steps.size() / 2];
     }
-    for (std::size_t i = 0; i < ctx.output_count(); ++i) {
-        StreamInfo& s = ctx.output(i);
+    for (std::size_t g = 0; g < groups.size(); ++g)
+        ctx.set_output_channels(scalar_columns + g, groups[g].size());
+    for (std::size_t c = 0; c < channel_of_.size(); ++c) {
+        const auto [port, channel] = channel_of_[c];
+        StreamInfo& s = ctx.output(port, channel);
         s.sample_rate_hz = rate;
         s.timing = has_time_ ? Timing::irregular : Timing::uniform;
         s.start_time_s = start_time;
-        s.name = names[i];
-        s.unit = units.empty() ? std::string() : units[i];
+        s.name = names[c];
+        if (port < scalar_columns) {
+            s.unit = units.empty() ? std::string() : units[port];
+        } else {
+            s.unit = group_units[port - scalar_columns];
+            s.channel = channel_names(groups[port - scalar_columns])[channel];
+        }
     }
     if (has_time_) {
         faults_.emplace(time_policy, 1.0 / rate, path_.string(), columns_.back());
         held_values_.assign(columns_.size() - 1, 0.0);
     }
+}
+
+// The part of a group's column names that tells them apart: gyro_x_dps, gyro_y_dps -> x, y
+// (the names themselves when that leaves nothing, or two alike).
+std::vector<std::string> CsvSource::channel_names(const std::vector<std::string>& columns) {
+    if (columns.size() < 2) return columns;
+    std::size_t prefix = columns[0].size(), suffix = columns[0].size();
+    for (const std::string& c : columns) {
+        prefix = std::min(prefix, c.size());
+        suffix = std::min(suffix, c.size());
+        while (prefix > 0 && c.compare(0, prefix, columns[0], 0, prefix) != 0) --prefix;
+        while (suffix > 0 && c.compare(c.size() - suffix, suffix, columns[0],
+                                       columns[0].size() - suffix, suffix) != 0)
+            --suffix;
+    }
+    std::vector<std::string> names;
+    for (const std::string& c : columns) {
+        if (prefix + suffix >= c.size()) return columns;
+        names.push_back(c.substr(prefix, c.size() - prefix - suffix));
+    }
+    for (std::size_t i = 0; i < names.size(); ++i)
+        for (std::size_t j = 0; j < i; ++j)
+            if (names[i] == names[j]) return columns;
+    return names;
 }
 
 void CsvSource::open() {
@@ -181,7 +266,7 @@ void CsvSource::open() {
 void CsvSource::process(ProcessContext& ctx) {
     if (has_time_) return process_timed(ctx);
     const std::size_t room = ctx.out(0).size();
-    for (std::size_t c = 0; c < columns_.size(); ++c) targets_[c] = ctx.out(c).data();
+    for (std::size_t c = 0; c < columns_.size(); ++c) targets_[c] = out(ctx, c).data();
     const std::size_t rows = reader_->read(room, targets_);
     ctx.produce_all(rows);
     if (rows < room) ctx.finish_stream(); // read() stops short only at the end of the file
@@ -198,8 +283,8 @@ void CsvSource::process_timed(ProcessContext& ctx) {
     auto emit = [&](const double* values, std::size_t stride, double t) {
         if (n < room) {
             for (std::size_t c = 0; c < outputs; ++c) {
-                ctx.out(c)[n] = values ? values[c * stride] : missing_sample;
-                ctx.out_time(c)[n] = t;
+                out(ctx, c)[n] = values ? values[c * stride] : missing_sample;
+                if (channel_of_[c].second == 0) ctx.out_time(channel_of_[c].first)[n] = t;
             }
             ++n;
             return;
@@ -252,9 +337,10 @@ void CsvSource::process_timed(ProcessContext& ctx) {
             if (plain > 0) {
                 const double shift = faults_->shift();
                 for (std::size_t c = 0; c < outputs; ++c) {
-                    std::memcpy(ctx.out(c).data() + n, scratch_.data() + c * chunk + r,
+                    std::memcpy(out(ctx, c).data() + n, scratch_.data() + c * chunk + r,
                                 plain * sizeof(double));
-                    double* out_time = ctx.out_time(c).data() + n;
+                    if (channel_of_[c].second != 0) continue;
+                    double* out_time = ctx.out_time(channel_of_[c].first).data() + n;
                     for (std::size_t i = 0; i < plain; ++i)
                         out_time[i] = times[r + i] * time_scale_ + shift;
                 }

@@ -20,13 +20,19 @@ public:
     void process(ProcessContext& ctx) override;
     void finish(FinishContext& ctx) override;
 
+    static std::vector<std::string> channel_names(const std::vector<std::string>& columns);
+
 private:
     void open();
+    std::span<double> out(ProcessContext& ctx, std::size_t column) const {
+        return ctx.out(channel_of_[column].first, channel_of_[column].second);
+    }
     void process_timed(ProcessContext& ctx);
 
     std::filesystem::path path_;
     CsvFormat format_;
-    std::vector<std::string> columns_;
+    std::vector<std::string> columns_;                            // the time column last
+    std::vector<std::pair<std::size_t, std::size_t>> channel_of_; // column -> port, channel
     bool has_time_ = false;
     double time_scale_ = 1.0;
     std::unique_ptr<CsvReader> reader_;
@@ -39,8 +45,8 @@ private:
     static constexpr std::size_t probe_rows = 1024; // read in start() for the nominal rate
     std::size_t preread_ = 0;                       // of them, not yet offered
     bool preread_short_ = false;                    // the file ended within them
-    std::vector<double> held_values_; // the row the filter holds back, if any
-    std::vector<double> queue_;       // rows (values, then time) waiting for output room
+    std::vector<double> held_values_;               // the row the filter holds back, if any
+    std::vector<double> queue_; // rows (values, then time) waiting for output room
     std::size_t queue_head_ = 0;
     std::uint64_t next_row_ = 0;
     bool at_end_ = false;
