@@ -34,6 +34,11 @@ std::string dot_escaped(const std::string& text) {
     return out;
 }
 
+std::string channels_text(std::size_t channels) {
+    return channels == any_channels ? "any number of channels"
+                                    : std::to_string(channels) + " channels";
+}
+
 std::string first_line(const std::string& doc) {
     return doc.substr(0, doc.find('\n'));
 }
@@ -48,8 +53,7 @@ void print_plan(const Plan& plan, std::ostream& out) {
     for (std::size_t i = 0; i < plan.blocks.size(); ++i) {
         const PlannedBlock& b = plan.blocks[i];
         out << "  " << (i + 1) << ". " << b.name << " (" << b.spec().type << ")";
-        if (b.lanes > 1 && b.lane == 0)
-            out << ", applied per channel: " << b.lanes << " instances";
+        if (b.lanes > 1 && b.lane == 0) out << ", applied per channel: " << b.lanes << " instances";
         out << "\n";
         if (b.lane > 0) { // the instances differ only in their channel
             for (std::size_t p = 0; p < b.input_edges.size(); ++p) {
@@ -112,11 +116,14 @@ void print_block_spec(const RegisteredBlock& block, std::ostream& out) {
             out << "  " << p.name;
             if (!p.unit.empty()) out << " [" << p.unit << "]";
             if (p.optional) out << " (optional)";
+            if (p.channels != 1) out << " (" << channels_text(p.channels) << ")";
             out << ": " << p.doc << "\n";
         }
     };
     if (!s.input_ports_param.empty())
         out << "inputs: one per entry of '" << s.input_ports_param << "': " << s.ports_param_doc
+            << (s.ports_param_channels != 1 ? " (" + channels_text(s.ports_param_channels) + ")"
+                                            : "")
             << "\n";
     else
         ports("inputs", s.inputs);
@@ -125,6 +132,11 @@ void print_block_spec(const RegisteredBlock& block, std::ostream& out) {
             << "\n";
     else
         ports("outputs", s.outputs);
+    if (!s.output_groups_param.empty())
+        out << "outputs: also one per key of '" << s.output_groups_param
+            << "', a multichannel stream of the columns it lists\n";
+    if (s.per_channel() && s.kind() != BlockKind::source)
+        out << "applied per channel: on a multichannel stream, one instance per channel\n";
     if (s.changes_rate) out << "changes the sample rate by an integer ratio\n";
     if (s.needs_uniform_rate) out << "needs uniformly sampled input\n";
     if (s.kind() != BlockKind::source)

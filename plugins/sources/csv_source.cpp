@@ -89,11 +89,13 @@ void CsvSource::start(StartContext& ctx) {
         if (!cols.is_array() || cols.as_array().empty())
             p.fail("columns", "must be a non-empty list of column names or numbers",
                    "e.g. columns = [\"gyro_z\"]");
-        for (const Value& c : cols.as_array())
+        for (const Value& c : cols.as_array()) {
+            const std::size_t port = scalar_columns++;
             if (auto name = column_name(c)) {
-                channel_of_.push_back({scalar_columns++, 0});
+                channel_of_.push_back({port, 0});
                 columns_.push_back(*name);
             }
+        }
     }
     std::vector<std::vector<std::string>> groups;
     if (p.has("streams")) {

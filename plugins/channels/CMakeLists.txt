@@ -1,0 +1,1 @@
+sensorflow_add_plugin(channels SOURCES channels_plugin.cpp)

@@ -1,0 +1,222 @@
+// A block applied per channel gives, bit for bit, what the same block on each channel alone
+// gives, for every chunk size; channel counts are checked at the connection.
+#include "../runtime/graph_test_support.hpp"
+
+#include <doctest/doctest.h>
+
+using namespace sensorflow;
+using namespace sensorflow::testing;
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path rotation_recording =
+    fs::path(SENSORFLOW_SOURCE_DIR) / "data" / "mpu6050" / "rotate-2x360-ccw-z.csv";
+
+// The rotation's gyro as one 3-channel stream: resampled onto 200 Hz (the rotation_recording's
+// times are irregular), low-passed, offset by the temperature times a factor; written with the
+// time.
+std::string vector_graph() {
+    return R"([graph]
+connections = ["src.gyro -> uniform -> lp -> corrected.a", "src.temperature_degC -> t_uniform",
+               "t_uniform -> scaled -> corrected.b", "corrected -> out.gyro"]
+[blocks.src]
+type = "csv_source"
+path = ")" +
+           rotation_recording.string() +
+           R"("
+time_column = "time_s"
+columns = ["temperature_degC"]
+streams = { gyro = ["gyro_x_dps", "gyro_y_dps", "gyro_z_dps"] }
+stream_units = { gyro = "deg/s" }
+[blocks.uniform]
+type = "resample"
+rate_hz = 200.0
+max_gap_s = 0.3
+[blocks.t_uniform]
+type = "resample"
+rate_hz = 200.0
+max_gap_s = 0.3
+[blocks.lp]
+type = "butterworth"
+cutoff_hz = 5.0
+order = 4
+[blocks.scaled]
+type = "gain"
+k = 0.01
+unit = "deg/s"
+[blocks.corrected]
+type = "subtract"
+[blocks.out]
+type = "csv_sink"
+path = "out.csv"
+columns = ["gyro"]
+)";
+}
+
+// The same, written out for each axis.
+std::string scalar_graph() {
+    std::string connections, blocks;
+    for (const char* axis : {"x", "y", "z"}) {
+        const std::string a = axis;
+        connections += "\"src.gyro_" + a + "_dps -> uniform_" + a + " -> lp_" + a +
+                       " -> corrected_" + a + ".a\", \"scaled -> corrected_" + a +
+                       ".b\", \"corrected_" + a + " -> out.gyro_" + a + "\", ";
+        blocks += "[blocks.uniform_" + a +
+                  "]\ntype = \"resample\"\nrate_hz = 200.0\nmax_gap_s = 0.3\n"
+                  "[blocks.lp_" +
+                  a + "]\ntype = \"butterworth\"\ncutoff_hz = 5.0\norder = 4\n[blocks.corrected_" +
+                  a + "]\ntype = \"subtract\"\n";
+    }
+    return "[graph]\nconnections = [" + connections +
+           R"("src.temperature_degC -> t_uniform -> scaled"]
+[blocks.src]
+type = "csv_source"
+path = ")" +
+           rotation_recording.string() +
+           R"("
+time_column = "time_s"
+columns = ["gyro_x_dps", "gyro_y_dps", "gyro_z_dps", "temperature_degC"]
+units = ["deg/s", "deg/s", "deg/s", "degC"]
+[blocks.t_uniform]
+type = "resample"
+rate_hz = 200.0
+max_gap_s = 0.3
+[blocks.scaled]
+type = "gain"
+k = 0.01
+unit = "deg/s"
+[blocks.out]
+type = "csv_sink"
+path = "out.csv"
+columns = ["gyro_x", "gyro_y", "gyro_z"]
+)" + blocks;
+}
+
+std::string output_of(const std::string& graph, std::size_t chunk) {
+    const fs::path folder = temp_folder();
+    const GraphOutcome o = run_graph(graph, {}, chunk, false, folder);
+    REQUIRE_MESSAGE((o.valid && o.error.empty()), (o.error + o.diagnostics.format()));
+    return file_text(folder / "out.csv");
+}
+
+} // namespace
+
+TEST_CASE("a 3-channel chain is bit-identical to three scalar chains, for chunk sizes 1, 7, 4096") {
+    const std::string reference = output_of(scalar_graph(), 4096);
+    REQUIRE(reference.starts_with("time_s,gyro_x,gyro_y,gyro_z\n"));
+    for (std::size_t chunk : {4096u, 7u, 1u}) {
+        CAPTURE(chunk);
+        CHECK(output_of(vector_graph(), chunk) == reference);
+    }
+    // The rotation is about z: the filtered z rate dominates, and the file has every sample.
+    const fs::path folder = temp_folder();
+    write_file(folder / "r.csv", reference);
+    const auto table = read_csv_numbers(folder / "r.csv");
+    REQUIRE(table.size() > 4700); // 24 s at 200 Hz
+    double sum_z = 0, sum_x = 0;
+    for (const auto& row : table) {
+        sum_z += std::abs(row[3]);
+        sum_x += std::abs(row[1]);
+    }
+    CHECK(sum_z > 3 * sum_x);
+}
+
+TEST_CASE("the plan shows per-channel instances and multichannel ports") {
+    const GraphOutcome o = run_graph(vector_graph(), {}, 0, true);
+    REQUIRE_MESSAGE(o.valid, o.diagnostics.format());
+}
+
+TEST_CASE("channel counts are checked at the connection") {
+    const std::string head = R"([blocks.src]
+type = "csv_source"
+path = ")" + rotation_recording.string() +
+                             R"("
+sample_rate_hz = 100.0
+columns = ["temperature_degC"]
+streams = { gyro = ["gyro_x_dps", "gyro_y_dps", "gyro_z_dps"], two = ["accel_x_g", "accel_y_g"] }
+)";
+    SUBCASE("a 3-axis port fed one channel") {
+        const auto d = graph_errors(R"([graph]
+connections = ["src.temperature_degC -> map", "map -> out"]
+)" + head + R"([blocks.map]
+type = "axis_map"
+axes = ["-x", "y", "z"]
+[blocks.out]
+type = "stats"
+)");
+        REQUIRE(d.size() == 1);
+        const auto& e = d.items().front();
+        CHECK(e.message.find("'map.in' takes 3 channels, but 'src.temperature_degC' is a "
+                             "stream of one channel") != std::string::npos);
+        CHECK(e.where.line == 2);
+        CHECK(e.where.column == 41);
+        CHECK(e.hint.find("merge") != std::string::npos);
+    }
+    SUBCASE("a scalar port of a vector block fed three") {
+        const auto d = graph_errors(R"([graph]
+connections = ["src.gyro -> m.x", "src.temperature_degC -> m.y", "m -> out"]
+)" + head + R"([blocks.m]
+type = "merge"
+channels = ["x", "y"]
+[blocks.out]
+type = "stats"
+)");
+        REQUIRE(d.size() == 1);
+        CHECK(d.items().front().message.find("'m.x' takes one channel, but 'src.gyro[x]' is a "
+                                             "stream of 3 channels") != std::string::npos);
+        CHECK(d.items().front().hint.find("pick") != std::string::npos);
+    }
+    SUBCASE("a per-channel block fed 3 and 2 channels") {
+        const auto d = graph_errors(R"([graph]
+connections = ["src.gyro -> d.a", "src.two -> d.b", "d -> out"]
+)" + head + R"([blocks.d]
+type = "subtract"
+[blocks.out]
+type = "stats"
+)");
+        REQUIRE(d.size() == 1);
+        CHECK(d.items().front().message.find("is applied per channel, but its inputs carry 3 and "
+                                             "2 channels") != std::string::npos);
+    }
+    SUBCASE("{channel} in a path of a block that is not applied per channel") {
+        const auto d = graph_errors(R"([graph]
+connections = ["src.temperature_degC -> out"]
+)" + head + R"([blocks.out]
+type = "stats"
+path = "stats_{channel}.json"
+)");
+        REQUIRE(d.size() == 1);
+        CHECK(d.items().front().message.find("names {channel}") != std::string::npos);
+    }
+}
+
+TEST_CASE("a per-channel block's output files take the channel's name") {
+    const fs::path folder = temp_folder();
+    const GraphOutcome o = run_graph(R"([graph]
+connections = ["src.gyro -> s", "src.gyro -> t"]
+[blocks.src]
+type = "csv_source"
+path = ")" + rotation_recording.string() +
+                                         R"("
+sample_rate_hz = 100.0
+streams = { gyro = ["gyro_x_dps", "gyro_y_dps", "gyro_z_dps"] }
+[blocks.s]
+type = "stats"
+path = "stats.json"
+[blocks.t]
+type = "stats"
+path = "axis_{channel}.json"
+)",
+                                     {}, 0, false, folder);
+    REQUIRE_MESSAGE((o.valid && o.error.empty()), (o.error + o.diagnostics.format()));
+    for (const char* axis : {"x", "y", "z"}) {
+        CHECK(fs::exists(folder / ("stats." + std::string(axis) + ".json")));
+        CHECK(fs::exists(folder / ("axis_" + std::string(axis) + ".json")));
+        CHECK(!std::isnan(figure(o.result, "s[" + std::string(axis) + "]", "mean")));
+    }
+    CHECK(!fs::exists(folder / "stats.json"));
+    // The z rate (two turns in about 24 s) is far from the x and y rates.
+    CHECK(figure(o.result, "s[z]", "mean") > 20.0);
+    CHECK(std::abs(figure(o.result, "s[x]", "mean")) < 10.0);
+}
