@@ -70,6 +70,36 @@ double hand_cascade(const std::vector<Section>& s, std::size_t total, std::size_
     return last;
 }
 
+/// The same cascade on three channels interleaved in one array (x0 y0 z0 x1 ...), as one would
+/// write it by hand for a 3-axis sensor: the channel loop inside the sample loop, states in
+/// small arrays the compiler keeps in registers.
+double hand_cascade_3(const std::vector<Section>& s, std::size_t total, std::size_t chunk,
+                      std::vector<double>& in, std::vector<double>& out) {
+    double x1a[3] = {}, y1a[3] = {}, qa[3] = {}, x1b[3] = {}, y1b[3] = {}, qb[3] = {};
+    const Section A = s[0], B = s[1];
+    double last = 0.0;
+    for (std::size_t done = 0; done < total; done += chunk) {
+        const std::size_t n = std::min(chunk, total - done);
+        escape(in.data());
+        for (std::size_t i = 0; i < n; ++i)
+            for (std::size_t c = 0; c < 3; ++c) {
+                const double x = in[3 * i + c];
+                const double ya = ((A.b0 * x + A.b1 * x1a[c]) + qa[c]) - A.a1 * y1a[c];
+                qa[c] = A.b2 * x1a[c] - A.a2 * y1a[c];
+                x1a[c] = x;
+                y1a[c] = ya;
+                const double yb = ((B.b0 * ya + B.b1 * x1b[c]) + qb[c]) - B.a1 * y1b[c];
+                qb[c] = B.b2 * x1b[c] - B.a2 * y1b[c];
+                x1b[c] = ya;
+                y1b[c] = yb;
+                out[3 * i + c] = yb;
+            }
+        escape(out.data());
+        last = out[3 * n - 1];
+    }
+    return last;
+}
+
 struct Options {
     std::size_t samples = std::size_t{1} << 24;
     int repeat = 5;
@@ -83,6 +113,20 @@ std::string graph_text(std::size_t samples, bool filter) {
     g += filter ? "lp -> sink\"]\n" : "sink\"]\n";
     g += "[blocks.src]\ntype = \"constant\"\nvalue = 1.0\nsample_rate_hz = 100.0\nsamples = " +
          std::to_string(samples) + "\n";
+    if (filter) g += "[blocks.lp]\ntype = \"butterworth\"\norder = 4\ncutoff_hz = 5.0\n";
+    g += "[blocks.sink]\ntype = \"null\"\n";
+    return g;
+}
+
+// Three constant channels merged into one 3-channel stream, with or without the filter.
+std::string graph_text_3(std::size_t samples, bool filter) {
+    std::string g = "[graph]\nconnections = [\"x -> m.x\", \"y -> m.y\", \"z -> m.z\", \"m -> ";
+    g += filter ? "lp -> sink\"]\n" : "sink\"]\n";
+    for (const char* axis : {"x", "y", "z"})
+        g += std::string("[blocks.") + axis +
+             "]\ntype = \"constant\"\nvalue = 1.0\nsample_rate_hz = 100.0\nsamples = " +
+             std::to_string(samples) + "\n";
+    g += "[blocks.m]\ntype = \"merge\"\nchannels = [\"x\", \"y\", \"z\"]\n";
     if (filter) g += "[blocks.lp]\ntype = \"butterworth\"\norder = 4\ncutoff_hz = 5.0\n";
     g += "[blocks.sink]\ntype = \"null\"\n";
     return g;
@@ -132,10 +176,11 @@ int main(int argc, char** argv) {
     auto plan_of = [&](bool filter) {
         const fs::path file = dir / (filter ? "filter.toml" : "base.toml");
         std::ofstream(file) << graph_text(o.samples, filter);
-        rt::GraphRequest request;
-        request.graph = file;
-        request.options.chunk_size = o.chunk;
-        request.options.output_dir = dir;
+        return file;
+    };
+    auto plan_of_3 = [&](bool filter) {
+        const fs::path file = dir / (filter ? "filter3.toml" : "base3.toml");
+        std::ofstream(file) << graph_text_3(o.samples, filter);
         return file;
     };
     auto run_once = [&](const fs::path& file) {
@@ -151,6 +196,7 @@ int main(int argc, char** argv) {
         return t;
     };
     const fs::path filter_graph = plan_of(true), base_graph = plan_of(false);
+    const fs::path filter_graph_3 = plan_of_3(true), base_graph_3 = plan_of_3(false);
 
     // The block's sections, read from its summary, so the hand loop uses identical coefficients.
     std::vector<Section> sections;
@@ -176,18 +222,25 @@ int main(int argc, char** argv) {
     }
 
     std::vector<double> in(o.chunk, 1.0), out(o.chunk, 0.0);
+    std::vector<double> in3(3 * o.chunk, 1.0), out3(3 * o.chunk, 0.0);
     double best_hand = 1e300, best_graph = 1e300, best_base = 1e300;
-    double sink = 0.0;
+    double best_hand_3 = 1e300, best_graph_3 = 1e300, best_base_3 = 1e300;
+    double sink = 0.0, sink_3 = 0.0;
     for (int r = 0; r < o.repeat; ++r) {
-        const double t0 = thread_cpu_seconds();
+        double t0 = thread_cpu_seconds();
         sink += hand_cascade(sections, o.samples, o.chunk, in, out);
         best_hand = std::min(best_hand, thread_cpu_seconds() - t0);
         best_graph = std::min(best_graph, run_once(filter_graph));
         best_base = std::min(best_base, run_once(base_graph));
+        t0 = thread_cpu_seconds();
+        sink_3 += hand_cascade_3(sections, o.samples, o.chunk, in3, out3);
+        best_hand_3 = std::min(best_hand_3, thread_cpu_seconds() - t0);
+        best_graph_3 = std::min(best_graph_3, run_once(filter_graph_3));
+        best_base_3 = std::min(best_base_3, run_once(base_graph_3));
     }
     fs::remove_all(dir, ec);
     // The steady-state output of a unit DC-gain low-pass fed 1.0 is 1.0.
-    if (std::abs(sink / o.repeat - 1.0) > 1e-9) {
+    if (std::abs(sink / o.repeat - 1.0) > 1e-9 || std::abs(sink_3 / o.repeat - 1.0) > 1e-9) {
         std::fprintf(stderr, "hand loop check failed: %.17g\n", sink / o.repeat);
         return 1;
     }
@@ -231,5 +284,19 @@ int main(int argc, char** argv) {
     }
     std::printf("goal: block / hand >= 0.90 -> %s\n",
                 block_rate / hand_rate >= 0.9 ? "met" : "NOT met");
+
+    // Three channels: rates in channel-samples per second (3 per sample).
+    const double n3 = 3.0 * n;
+    const double block_s_3 = std::max(best_graph_3 - best_base_3, 1e-12);
+    const double hand_rate_3 = n3 / best_hand_3, block_rate_3 = n3 / block_s_3;
+    std::printf("\n3 channels, the same filter on each (channel-samples/s)\n");
+    std::printf("%-52s %14.1f %10s\n", "hand-written loop over interleaved x y z (reference)",
+                hand_rate_3 / 1e6, "1.00");
+    std::printf("%-52s %14.1f %10.2f\n", "3-channel butterworth block (graph - source/sink)",
+                block_rate_3 / 1e6, block_rate_3 / hand_rate_3);
+    std::printf("%-52s %14.1f %10.2f\n", "whole graph 3 x constant -> merge -> butterworth",
+                n3 / best_graph_3 / 1e6, n3 / best_graph_3 / hand_rate_3);
+    std::printf("goal: 3-channel block / hand >= 0.90 -> %s\n",
+                block_rate_3 / hand_rate_3 >= 0.9 ? "met" : "NOT met");
     return 0;
 }

@@ -73,9 +73,7 @@ double GapTracker::time_of(std::span<const double> time, std::size_t i, std::uin
 void GapTracker::scan(std::span<const double> data, std::span<const double> time,
                       std::uint64_t first) {
     // The common case, no missing sample, costs one vectorized pass.
-    std::size_t nan_count = 0;
-    for (double v : data) nan_count += v != v;
-    if (nan_count > 0 || run_ > 0) scan_values(data, time, first);
+    if (run_ > 0 || any_missing(data)) scan_values(data, time, first);
     if (timed_ && !time.empty()) scan_times(time, first);
 }
 

@@ -50,8 +50,8 @@ inline void append_section_lines(std::vector<std::string>& lines, const dsp::Sos
 /// The options every SOS block shares, added to its own parameters.
 inline BlockSpec sos_block_spec(BlockSpec spec) {
     return std::move(spec)
-        .input("in", "signal, uniformly sampled")
-        .output("out", "filtered signal (same rate and unit)")
+        .vector_input("in", "signal, uniformly sampled (each channel filtered alike)", any_channels)
+        .vector_output("out", "filtered signal (same rate, unit and channels)", any_channels)
         .param(ParamSpec::boolean("steady_state_start",
                                   "start as if the first sample had been there forever "
                                   "(scipy sosfilt_zi scaled by the first value): no start-up "
@@ -81,7 +81,10 @@ public:
         const Parameters& p = ctx.params();
         fs_ = ctx.input(0).sample_rate_hz;
         sos_ = design(p, fs_);
-        filter_.emplace(sos_);
+        const std::size_t channels = std::max<std::size_t>(1, ctx.input_channels(0));
+        filters_.assign(channels, dsp::SosFilter(sos_));
+        saved_ = filters_;
+        after_missing_.assign(channels, false);
         steady_ = p.boolean("steady_state_start");
         zero_phase_ = p.boolean("zero_phase");
         if (p.has("padlen") && !zero_phase_)
@@ -106,47 +109,54 @@ public:
     }
 
     void process(ProcessContext& ctx) final {
-        const auto in = ctx.in(0);
-        const auto out = ctx.out(0);
-        if (!zero_phase_) {
-            const std::size_t n = std::min(in.size(), out.size());
-            if (n > 0 && first_) {
-                if (steady_) filter_->reset_steady_state(in[0]);
-                first_ = false;
-            }
-            split_at_restarts(in.first(n), after_missing_,
+        if (zero_phase_) return process_zero_phase(ctx);
+        const std::size_t n = std::min(ctx.in(0).size(), ctx.out(0).size());
+        if (n > 0 && first_) {
+            if (steady_)
+                for (std::size_t c = 0; c < filters_.size(); ++c)
+                    filters_[c].reset_steady_state(ctx.in(0, c)[0]);
+            first_ = false;
+        }
+        // Optimistically, every channel not in a gap runs through the filter at once, in one
+        // pass with the others. A missing sample poisons the recursion (y1 enters every output
+        // through a1 y1, and 0 x NaN is NaN), so a valid last output proves there was none; a
+        // missing one sends the channel back to its saved state and through the pieces of
+        // split_at_restarts.
+        together_.clear();
+        together_in_.clear();
+        together_out_.clear();
+        auto in_pieces = [&](std::size_t c) {
+            const auto in = ctx.in(0, c).first(n);
+            const auto out = ctx.out(0, c).first(n);
+            bool after_missing = after_missing_[c];
+            split_at_restarts(in, after_missing,
                               [&](std::size_t begin, std::size_t end, bool restart) {
-                                  if (restart) filter_->reset_steady_state(in[begin]);
-                                  filter_->process(in.subspan(begin, end - begin),
-                                                   out.subspan(begin, end - begin));
+                                  if (restart) filters_[c].reset_steady_state(in[begin]);
+                                  filters_[c].process(in.subspan(begin, end - begin),
+                                                      out.subspan(begin, end - begin));
                               });
-            ctx.consume(0, n);
-            ctx.produce(0, n);
-            if (ctx.end_of_input() && n == in.size()) ctx.finish_stream();
-            return;
-        }
-        if (!zero_phase_filter_) {
-            dsp::ZeroPhaseOptions options;
-            options.padlen = padlen_;
-            options.block_samples = block_samples_;
-            zero_phase_filter_ = std::make_unique<dsp::ZeroPhaseFilter>(sos_, scratch_, options);
-        }
-        if (!in.empty()) zero_phase_filter_->push(in);
-        ctx.consume(0, in.size());
-        if (!ctx.end_of_input()) return;
-        if (!backward_done_) {
-            try {
-                zero_phase_filter_->finish();
-            } catch (const dsp::FilterDesignError&) {
-                throw DataError(
-                    "the recording has " + std::to_string(zero_phase_filter_->samples_pushed()) +
-                    " samples; zero-phase filtering with padlen = " + std::to_string(padlen_) +
-                    " needs more than that");
+            after_missing_[c] = after_missing;
+        };
+        for (std::size_t c = 0; c < filters_.size(); ++c) {
+            if (after_missing_[c] || n == 0) {
+                in_pieces(c);
+                continue;
             }
-            backward_done_ = true;
+            saved_[c] = filters_[c];
+            together_.push_back(&filters_[c]);
+            together_in_.push_back(ctx.in(0, c).first(n));
+            together_out_.push_back(ctx.out(0, c).first(n));
         }
-        ctx.produce(0, zero_phase_filter_->drain(out));
-        if (zero_phase_filter_->samples_remaining() == 0) ctx.finish_stream();
+        dsp::SosFilter::process_together(together_, together_in_, together_out_);
+        for (std::size_t i = 0; i < together_.size(); ++i) {
+            if (!is_missing(together_out_[i].back())) continue;
+            const auto c = static_cast<std::size_t>(together_[i] - filters_.data());
+            filters_[c] = saved_[c];
+            in_pieces(c);
+        }
+        ctx.consume(0, n);
+        ctx.produce(0, n);
+        if (ctx.end_of_input() && n == ctx.in(0).size()) ctx.finish_stream();
     }
 
     std::vector<std::string> summary() const override {
@@ -170,6 +180,39 @@ public:
     const dsp::Sos& sos() const { return sos_; }
 
 protected:
+    void process_zero_phase(ProcessContext& ctx) {
+        const std::size_t channels = filters_.size();
+        if (zero_phase_filters_.empty()) {
+            dsp::ZeroPhaseOptions options;
+            options.padlen = padlen_;
+            options.block_samples = block_samples_;
+            for (std::size_t c = 0; c < channels; ++c)
+                zero_phase_filters_.push_back(
+                    std::make_unique<dsp::ZeroPhaseFilter>(sos_, scratch_, options));
+        }
+        const std::size_t n = ctx.in(0).size();
+        for (std::size_t c = 0; c < channels && n > 0; ++c)
+            zero_phase_filters_[c]->push(ctx.in(0, c));
+        ctx.consume(0, n);
+        if (!ctx.end_of_input()) return;
+        if (!backward_done_) {
+            try {
+                for (auto& f : zero_phase_filters_) f->finish();
+            } catch (const dsp::FilterDesignError&) {
+                throw DataError("the recording has " +
+                                std::to_string(zero_phase_filters_[0]->samples_pushed()) +
+                                " samples; zero-phase filtering with padlen = " +
+                                std::to_string(padlen_) + " needs more than that");
+            }
+            backward_done_ = true;
+        }
+        std::size_t drained = 0;
+        for (std::size_t c = 0; c < channels; ++c)
+            drained = zero_phase_filters_[c]->drain(ctx.out(0, c));
+        ctx.produce(0, drained);
+        if (zero_phase_filters_[0]->samples_remaining() == 0) ctx.finish_stream();
+    }
+
     /// The sections for sample rate `fs_hz`; throws ConfigError at the offending parameter.
     virtual dsp::Sos design(const Parameters& params, double fs_hz) = 0;
     /// One line saying what was designed ("Butterworth low-pass, order 4, cutoff 5 Hz").
@@ -178,12 +221,16 @@ protected:
 private:
     double fs_ = 0.0;
     dsp::Sos sos_;
-    std::optional<dsp::SosFilter> filter_;
+    std::vector<dsp::SosFilter> filters_; // one per channel
+    std::vector<dsp::SosFilter> saved_;   // their states before the current span
+    std::vector<dsp::SosFilter*> together_;
+    std::vector<std::span<const double>> together_in_;
+    std::vector<std::span<double>> together_out_;
     bool steady_ = false, zero_phase_ = false, first_ = true, backward_done_ = false;
-    bool after_missing_ = false;
+    std::vector<bool> after_missing_;
     std::size_t padlen_ = 0, block_samples_ = 65536;
     std::filesystem::path scratch_;
-    std::unique_ptr<dsp::ZeroPhaseFilter> zero_phase_filter_;
+    std::vector<std::unique_ptr<dsp::ZeroPhaseFilter>> zero_phase_filters_;
 };
 
 /// Reads `band` and its edges: cutoff_hz for low/high-pass, low_hz and high_hz for band filters.

@@ -220,3 +220,43 @@ path = "axis_{channel}.json"
     CHECK(figure(o.result, "s[z]", "mean") > 20.0);
     CHECK(std::abs(figure(o.result, "s[x]", "mean")) < 10.0);
 }
+
+TEST_CASE("a multichannel filter restarts each channel at its own gaps, streaming and zero-phase") {
+    // Three channels with missing samples at different places (one channel none, one a gap at a
+    // chunk border for chunk 7, one a gap at the end).
+    const fs::path folder = temp_folder();
+    std::string csv = "a,b,c\n";
+    for (int i = 0; i < 400; ++i) {
+        auto cell = [&](bool missing, double v) {
+            return missing ? std::string("nan") : std::to_string(v);
+        };
+        csv += cell(false, std::sin(0.05 * i)) + "," +
+               cell(i >= 13 && i < 21, std::cos(0.03 * i) + 0.1 * (i % 5)) + "," +
+               cell(i == 100 || i >= 390, 1.0 + 0.01 * i) + "\n";
+    }
+    const fs::path data = write_file(folder / "gaps.csv", csv);
+    for (const char* options : {"", "steady_state_start = true", "zero_phase = true"}) {
+        CAPTURE(options);
+        const std::string src = "[blocks.src]\ntype = \"csv_source\"\npath = \"" + data.string() +
+                                "\"\nsample_rate_hz = 50.0\n";
+        const std::string lp =
+            "type = \"butterworth\"\ncutoff_hz = 4.0\norder = 4\n" + std::string(options) + "\n";
+        const std::string vector = "[graph]\nconnections = [\"src.v -> lp -> out.v\"]\n" + src +
+                                   "streams = { v = [\"a\", \"b\", \"c\"] }\n[blocks.lp]\n" + lp +
+                                   "[blocks.out]\ntype = \"csv_sink\"\npath = \"out.csv\"\n"
+                                   "columns = [\"v\"]\n";
+        const std::string scalar =
+            "[graph]\nconnections = [\"src.a -> la -> out.v_a\", \"src.b -> lb -> out.v_b\", "
+            "\"src.c -> lc -> out.v_c\"]\n" +
+            src + "columns = [\"a\", \"b\", \"c\"]\n[blocks.la]\n" + lp + "[blocks.lb]\n" + lp +
+            "[blocks.lc]\n" + lp +
+            "[blocks.out]\ntype = \"csv_sink\"\npath = \"out.csv\"\ncolumns = [\"v_a\", \"v_b\", "
+            "\"v_c\"]\n";
+        const std::string reference = output_of(scalar, 4096);
+        REQUIRE(reference.find("nan") != std::string::npos);
+        for (std::size_t chunk : {4096u, 7u, 1u}) {
+            CAPTURE(chunk);
+            CHECK(output_of(vector, chunk) == reference);
+        }
+    }
+}

@@ -15,6 +15,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <cstring>
 #include <limits>
 #include <optional>
 #include <span>
@@ -28,6 +29,27 @@ inline constexpr double missing_sample = std::numeric_limits<double>::quiet_NaN(
 
 inline bool is_missing(double v) {
     return std::isnan(v);
+}
+
+/// True when any sample of `data` is missing. Four samples per step in two SSE2-sized vectors
+/// (GCC vector extensions; a plain loop over isnan is not vectorized), so checking a chunk costs a
+/// small fraction of any filter run over it.
+inline bool any_missing(std::span<const double> data) {
+    using Doubles = double __attribute__((vector_size(16)));
+    using Masks = long long __attribute__((vector_size(16)));
+    Masks found_a = {}, found_b = {};
+    std::size_t i = 0;
+    for (; i + 4 <= data.size(); i += 4) {
+        Doubles a, b;
+        std::memcpy(&a, data.data() + i, sizeof a);
+        std::memcpy(&b, data.data() + i + 2, sizeof b);
+        found_a |= a != a;
+        found_b |= b != b;
+    }
+    const Masks found = found_a | found_b;
+    bool any = (found[0] | found[1]) != 0;
+    for (; i < data.size(); ++i) any = any || is_missing(data[i]);
+    return any;
 }
 
 /// What a block does with missing input samples. The block implements its own policy (the one

@@ -26,10 +26,11 @@ std::vector<SectionState> sosfilt_zi(const Sos& sos) {
 
 namespace {
 
-/// Runs `Group` consecutive sections over `data` in place, sample-major, with coefficients and
-/// delays copied to locals for the whole span (the compiler keeps them in registers).
+/// Runs `Group` consecutive sections from `in` into `out` (possibly the same memory),
+/// sample-major, with coefficients and delays copied to locals for the whole span (the compiler
+/// keeps them in registers).
 template <std::size_t Group, class Coefficients, class Delays>
-void run_group(const Coefficients* c, Delays* d, double* data, std::size_t n) {
+void run_group(const Coefficients* c, Delays* d, const double* in, double* out, std::size_t n) {
     double b0[Group], b1[Group], b2[Group], a1[Group], a2[Group];
     double x1[Group], y1[Group], q[Group];
     for (std::size_t k = 0; k < Group; ++k) {
@@ -43,7 +44,7 @@ void run_group(const Coefficients* c, Delays* d, double* data, std::size_t n) {
         q[k] = d[k].q;
     }
     for (std::size_t i = 0; i < n; ++i) {
-        double x = data[i];
+        double x = in[i];
         for (std::size_t k = 0; k < Group; ++k) {
             // Only "- a1 * y1" depends on the previous output; the rest is ready in advance.
             const double y = ((b0[k] * x + b1[k] * x1[k]) + q[k]) - a1[k] * y1[k];
@@ -52,13 +53,52 @@ void run_group(const Coefficients* c, Delays* d, double* data, std::size_t n) {
             y1[k] = y;
             x = y;
         }
-        data[i] = x;
+        out[i] = x;
     }
     for (std::size_t k = 0; k < Group; ++k) {
         d[k].x1 = x1[k];
         d[k].y1 = y1[k];
         d[k].q = q[k];
     }
+}
+
+// Channels x Sections recurrences, sample-major: the same arithmetic as run_group, channel by
+// channel, with every state in a local.
+template <std::size_t Channels, std::size_t Sections, class Coefficients, class Delays>
+void run_channels(const Coefficients* c, Delays* const* d, const double* const* in,
+                  double* const* out, std::size_t n) {
+    double b0[Sections], b1[Sections], b2[Sections], a1[Sections], a2[Sections];
+    double x1[Channels][Sections], y1[Channels][Sections], q[Channels][Sections];
+    for (std::size_t k = 0; k < Sections; ++k) {
+        b0[k] = c[k].b0;
+        b1[k] = c[k].b1;
+        b2[k] = c[k].b2;
+        a1[k] = c[k].a1;
+        a2[k] = c[k].a2;
+        for (std::size_t ch = 0; ch < Channels; ++ch) {
+            x1[ch][k] = d[ch][k].x1;
+            y1[ch][k] = d[ch][k].y1;
+            q[ch][k] = d[ch][k].q;
+        }
+    }
+    for (std::size_t i = 0; i < n; ++i)
+        for (std::size_t ch = 0; ch < Channels; ++ch) {
+            double x = in[ch][i];
+            for (std::size_t k = 0; k < Sections; ++k) {
+                const double y = ((b0[k] * x + b1[k] * x1[ch][k]) + q[ch][k]) - a1[k] * y1[ch][k];
+                q[ch][k] = b2[k] * x1[ch][k] - a2[k] * y1[ch][k];
+                x1[ch][k] = x;
+                y1[ch][k] = y;
+                x = y;
+            }
+            out[ch][i] = x;
+        }
+    for (std::size_t k = 0; k < Sections; ++k)
+        for (std::size_t ch = 0; ch < Channels; ++ch) {
+            d[ch][k].x1 = x1[ch][k];
+            d[ch][k].y1 = y1[ch][k];
+            d[ch][k].q = q[ch][k];
+        }
 }
 
 } // namespace
@@ -119,35 +159,87 @@ void SosFilter::process(std::span<const double> in, std::span<double> out) {
     if (in.size() != out.size())
         throw std::invalid_argument("SosFilter::process: input and output sizes differ");
     if (in.empty()) return;
-    if (in.data() != out.data()) std::copy(in.begin(), in.end(), out.begin());
+    const double* from = in.data();
     double* data = out.data();
     std::size_t n = out.size();
     if (!pending_transposed_.empty()) {
-        consume_transposed_state(data[0]);
+        double first = from[0];
+        consume_transposed_state(first);
+        data[0] = first;
+        ++from;
         ++data;
         --n;
     }
     // Groups of up to four sections: enough independent recurrences to fill the pipeline
-    // without spilling the locals out of the sixteen vector registers.
+    // without spilling the locals out of the sixteen vector registers. The first group reads
+    // the input, the others work in place on the output.
     std::size_t k = 0;
     const std::size_t sections = sos_.size();
     while (k < sections) {
         const std::size_t left = sections - k;
         const Coefficients* c = coefficients_.data() + k;
         Delays* d = delays_.data() + k;
+        const double* src = k == 0 ? from : data;
         if (left >= 4) {
-            run_group<4>(c, d, data, n);
+            run_group<4>(c, d, src, data, n);
             k += 4;
         } else if (left == 3) {
-            run_group<3>(c, d, data, n);
+            run_group<3>(c, d, src, data, n);
             k += 3;
         } else if (left == 2) {
-            run_group<2>(c, d, data, n);
+            run_group<2>(c, d, src, data, n);
             k += 2;
         } else {
-            run_group<1>(c, d, data, n);
+            run_group<1>(c, d, src, data, n);
             k += 1;
         }
+    }
+}
+
+void SosFilter::process_together(std::span<SosFilter* const> filters,
+                                 std::span<const std::span<const double>> in,
+                                 std::span<const std::span<double>> out) {
+    const std::size_t channels = filters.size();
+    const std::size_t sections = channels ? filters[0]->sos_.size() : 0;
+    bool together = channels >= 2 && channels <= 4 && (sections == 1 || sections == 2);
+    for (std::size_t ch = 0; ch < channels && together; ++ch)
+        together = filters[ch]->pending_transposed_.empty() &&
+                   filters[ch]->sos_ == filters[0]->sos_ && in[ch].size() == in[0].size() &&
+                   out[ch].size() == in[0].size();
+    if (!together) { // more channels or sections than registers: one channel at a time
+        for (std::size_t ch = 0; ch < channels; ++ch) filters[ch]->process(in[ch], out[ch]);
+        return;
+    }
+    const double* ins[4];
+    double* outs[4];
+    Delays* delays[4];
+    for (std::size_t ch = 0; ch < channels; ++ch) {
+        ins[ch] = in[ch].data();
+        outs[ch] = out[ch].data();
+        delays[ch] = filters[ch]->delays_.data();
+    }
+    const Coefficients* c = filters[0]->coefficients_.data();
+    const std::size_t n = in[0].size();
+    const std::size_t kind = channels * 10 + sections;
+    switch (kind) {
+    case 21:
+        run_channels<2, 1>(c, delays, ins, outs, n);
+        break;
+    case 22:
+        run_channels<2, 2>(c, delays, ins, outs, n);
+        break;
+    case 31:
+        run_channels<3, 1>(c, delays, ins, outs, n);
+        break;
+    case 32:
+        run_channels<3, 2>(c, delays, ins, outs, n);
+        break;
+    case 41:
+        run_channels<4, 1>(c, delays, ins, outs, n);
+        break;
+    default:
+        run_channels<4, 2>(c, delays, ins, outs, n);
+        break;
     }
 }
 

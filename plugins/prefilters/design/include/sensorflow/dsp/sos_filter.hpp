@@ -50,6 +50,14 @@ public:
     /// Filters `in` into `out` (same size; `out` may be the very same memory as `in`).
     void process(std::span<const double> in, std::span<double> out);
 
+    /// Filters channel c's `in[c]` into `out[c]` through `filters[c]`, all of one design and all
+    /// spans of one size, in one sample-major pass over the channels, so that their recurrences
+    /// overlap in the pipeline (three axes cost little more than one). Each channel's result is
+    /// bit-identical to filters[c]->process(in[c], out[c]).
+    static void process_together(std::span<SosFilter* const> filters,
+                                 std::span<const std::span<const double>> in,
+                                 std::span<const std::span<double>> out);
+
 private:
     struct Coefficients {
         double b0, b1, b2, a1, a2;
