@@ -1,0 +1,35 @@
+// The 3-axis calibration file: written by `sphere_fit`, read by `axis_correction`. A TOML
+// snippet,
+//
+//   [axis_calibration]
+//   unit = "g"                      # the input's unit (the output's too)
+//   bias = [bx, by, bz]             # b, in unit
+//   matrix = [[m11, 0, 0], [m21, m22, 0], [m31, m32, m33]]   # M: corrected = M (raw - b)
+//   ... plus standard errors and the fit's figures, for the record.
+//
+// M lower triangular is the usual error model T K of a sensor's axes (imu_tk, Tedaldi et al.
+// 2014): per-axis scale K and the non-orthogonality T of its axes, fixed to the frame of the
+// first axis and the plane of the first two (a rotation of the whole triad is the axis_map
+// block's business, not a calibration's).
+#pragma once
+
+#include <sensorflow/sdk.hpp>
+
+#include <array>
+#include <filesystem>
+#include <string>
+
+namespace sensorflow::imu {
+
+struct AxisCalibration {
+    std::string unit; ///< empty: not stated
+    std::array<double, 3> bias{};
+    std::array<std::array<double, 3>, 3> matrix{{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}};
+};
+
+/// Reads and checks a calibration file; errors are ConfigErrors at the offending place in the
+/// file, or at `where` (the graph parameter) when it cannot be read.
+AxisCalibration read_axis_calibration(const std::filesystem::path& file,
+                                      const SourceLocation& where);
+
+} // namespace sensorflow::imu
