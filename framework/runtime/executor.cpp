@@ -11,6 +11,8 @@
 #include <bit>
 #include <cstring>
 #include <limits>
+#include <set>
+#include <tuple>
 
 namespace sensorflow::runtime {
 
@@ -565,8 +567,17 @@ private:
 
     // Every block input that met missing samples or time gaps: a line for the user and figures
     // for summaries, on the block's own report.
+    // "gyro[x]" -> "gyro": a channel's port or block, as the graph file names it.
+    static std::string without_channel(const std::string& name) {
+        const auto bracket = name.rfind('[');
+        return bracket == std::string::npos || name.back() != ']' ? name : name.substr(0, bracket);
+    }
+
     void report_missing_data() {
         for (PortBuffer& buf : buffers_) buf.gaps.finish();
+        // The channels of one stream share its timestamps: their time gaps are reported once per
+        // reading block (all its instances) and stream.
+        std::set<std::tuple<std::string, std::size_t, std::string>> time_gaps_reported;
         for (const Node& n : nodes_) {
             const PlannedBlock& b = *n.planned;
             for (std::size_t p = 0; p < n.input_edges.size(); ++p) {
@@ -576,12 +587,26 @@ private:
                 // Time gaps are the source's: blocks downstream carry the same timestamps, so
                 // they are reported once, at the blocks that read a source.
                 const bool from_source = plan_.blocks[buf.block].input_ports.empty();
-                const std::uint64_t time_gaps = from_source ? g.time_gaps() : 0;
+                std::uint64_t time_gaps = from_source ? g.time_gaps() : 0;
+                std::string port = b.input_ports[p].name, stream = stream_name(buf);
+                if (time_gaps > 0) {
+                    const std::string producer_port =
+                        without_channel(plan_.blocks[buf.block].output_ports[buf.port].name);
+                    const bool fresh = time_gaps_reported
+                                           .emplace(without_channel(b.name), buf.block,
+                                                    producer_port + "/" + without_channel(port))
+                                           .second;
+                    if (!fresh) time_gaps = 0;
+                    if (fresh && g.missing() == 0) { // the whole stream's, not one channel's
+                        port = without_channel(port);
+                        stream = plan_.blocks[buf.block].name + "." + producer_port;
+                    }
+                }
                 if (g.missing() == 0 && time_gaps == 0) continue;
                 MissingDataReport r{b.name,
                                     b.spec().type,
-                                    b.input_ports[p].name,
-                                    stream_name(buf),
+                                    port,
+                                    stream,
                                     missing_policy_name(b.missing_policy),
                                     missing_policy_text(b.spec(), b.missing_policy),
                                     g.missing(),

@@ -649,11 +649,20 @@ private:
         }
         std::vector<std::vector<StreamInfo>> outputs;
         for (const PortSpec& port : block.outputs) {
-            const StreamInfo base = first ? *first : StreamInfo{};
-            if (port.channels == any_channels && any_input)
-                outputs.push_back(*any_input);
-            else
-                outputs.emplace_back(port.channels == any_channels ? 1 : port.channels, base);
+            const std::size_t count = port.channels == any_channels && any_input
+                                          ? any_input->size()
+                                          : std::max<std::size_t>(port.channels, 1);
+            // Channels named like those of an input of the same count (x, y, z in, x, y, z out).
+            const std::vector<StreamInfo>* like = nullptr;
+            for (std::size_t p = 0; p < inputs.size() && !like; ++p)
+                if (channels[p] == count) like = &inputs[p];
+            if (like) {
+                outputs.push_back(*like);
+            } else {
+                StreamInfo base = first ? *first : StreamInfo{};
+                base.channel.clear();
+                outputs.emplace_back(count, base);
+            }
         }
         return outputs;
     }

@@ -1,7 +1,9 @@
 // 3-axis IMU blocks: calibration fit and correction, attitude estimation.
 #include "axis_correction.hpp"
+#include "complementary_filter.hpp"
 #include "sphere_fit_sink.hpp"
 
 using namespace sensorflow::imu;
 
-SENSORFLOW_PLUGIN("imu", sensorflow::block<SphereFit>(), sensorflow::block<AxisCorrection>())
+SENSORFLOW_PLUGIN("imu", sensorflow::block<SphereFit>(), sensorflow::block<AxisCorrection>(),
+                  sensorflow::block<ComplementaryAttitude>())
