@@ -1,9 +1,10 @@
 // 3-axis IMU blocks: calibration fit and correction, attitude estimation.
 #include "axis_correction.hpp"
+#include "axis_sign_check.hpp"
 #include "complementary_filter.hpp"
 #include "sphere_fit_sink.hpp"
 
 using namespace sensorflow::imu;
 
 SENSORFLOW_PLUGIN("imu", sensorflow::block<SphereFit>(), sensorflow::block<AxisCorrection>(),
-                  sensorflow::block<ComplementaryAttitude>())
+                  sensorflow::block<ComplementaryAttitude>(), sensorflow::block<AxisSignCheck>())

@@ -1,0 +1,124 @@
+// The graphs of graphs/imu on the MPU6050 recordings: figures the README quotes, identical for
+// chunk sizes 1, 7 and 4096.
+#include "../runtime/graph_test_support.hpp"
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <numbers>
+
+using namespace sensorflow;
+using namespace sensorflow::testing;
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path imu_graphs = fs::path(SENSORFLOW_SOURCE_DIR) / "graphs" / "imu";
+
+GraphOutcome run_ok(const std::string& graph, const fs::path& out,
+                    const std::vector<std::string>& overrides = {}, std::size_t chunk = 0) {
+    GraphOutcome o = run_graph_file(imu_graphs / graph, out, overrides, chunk);
+    REQUIRE_MESSAGE((o.valid && o.error.empty()), (o.error + o.diagnostics.format()));
+    return o;
+}
+
+struct TiltAgreement {
+    std::size_t quiet = 0;
+    double filter_rms = 0, gyro_only_rms = 0;
+};
+
+// The attitude's "up" (R^T e_z from roll and pitch) against the accelerometer's direction at the
+// quiet instants: |a| within 2 % of its first value, |w| below 20 deg/s (the data README's test).
+TiltAgreement tilt_agreement(const fs::path& csv) {
+    const auto rows = read_csv_numbers(csv);
+    REQUIRE(rows.size() > 3000);
+    // time, filter roll pitch yaw, gyro_only roll pitch yaw, accel x y z, rate x y z
+    const double rest = std::hypot(rows[0][7], rows[0][8], rows[0][9]);
+    constexpr double rad = std::numbers::pi / 180.0;
+    auto angle_to_accel = [&](const std::vector<double>& r, std::size_t first) {
+        const double roll = r[first] * rad, pitch = r[first + 1] * rad;
+        const double up[3] = {-std::sin(pitch), std::sin(roll) * std::cos(pitch),
+                              std::cos(roll) * std::cos(pitch)};
+        const double norm = std::hypot(r[7], r[8], r[9]);
+        const double c = (up[0] * r[7] + up[1] * r[8] + up[2] * r[9]) / norm;
+        return std::acos(std::clamp(c, -1.0, 1.0)) / rad;
+    };
+    TiltAgreement t;
+    for (const auto& r : rows) {
+        const double a = std::hypot(r[7], r[8], r[9]), w = std::hypot(r[10], r[11], r[12]);
+        if (std::abs(a / rest - 1) >= 0.02 || w >= 20) continue;
+        ++t.quiet;
+        t.filter_rms += std::pow(angle_to_accel(r, 1), 2);
+        t.gyro_only_rms += std::pow(angle_to_accel(r, 4), 2);
+    }
+    t.filter_rms = std::sqrt(t.filter_rms / static_cast<double>(t.quiet));
+    t.gyro_only_rms = std::sqrt(t.gyro_only_rms / static_cast<double>(t.quiet));
+    return t;
+}
+
+} // namespace
+
+TEST_CASE("axis_signs.toml: the gyro signs that fit are -x -y z, and a wrong expectation fails") {
+    const auto o = run_ok("axis_signs.toml", temp_folder());
+    CHECK(figure(o.result, "check", "quiet_instants") > 800);
+    CHECK(figure(o.result, "check", "best_rms_deg") < 4.0);
+    CHECK(figure(o.result, "check", "rms_deg[-x -y z]") ==
+          figure(o.result, "check", "best_rms_deg"));
+    CHECK(figure(o.result, "check", "second_rms_deg") > 5.0);
+    // The data README's stated convention (gyro x flipped only) is off by tens of degrees.
+    CHECK(figure(o.result, "check", "rms_deg[-x y z]") > 30.0);
+    const auto wrong = run_graph_file(imu_graphs / "axis_signs.toml", temp_folder(),
+                                      {"check.expect=[\"-x\", \"y\", \"z\"]"});
+    CHECK(wrong.error.find("the gyro signs [-x y z] do not fit this recording") !=
+          std::string::npos);
+    CHECK(wrong.error.find("[-x -y z] does") != std::string::npos);
+}
+
+TEST_CASE("attitude.toml: the filter agrees with gravity better than the gyro alone") {
+    std::string reference;
+    for (std::size_t chunk : {4096u, 7u, 1u}) {
+        CAPTURE(chunk);
+        const fs::path out = temp_folder();
+        run_ok("attitude.toml", out, {}, chunk);
+        const std::string text = file_text(out / "attitude.csv");
+        if (reference.empty()) {
+            reference = text;
+            const TiltAgreement t = tilt_agreement(out / "attitude.csv");
+            MESSAGE("quiet instants " << t.quiet << ": filter " << t.filter_rms
+                                      << " deg RMS, gyro alone " << t.gyro_only_rms);
+            CHECK(t.quiet > 800);
+            CHECK(t.gyro_only_rms < 3.0); // 2.42 deg: the offsets removed, the signs that fit
+            CHECK(t.filter_rms < 0.8 * t.gyro_only_rms); // 1.80 against 2.42 deg
+        } else {
+            CHECK(text == reference);
+        }
+    }
+}
+
+TEST_CASE("turn_z.toml: two turns, integrated and filtered") {
+    const auto o = run_ok("turn_z.toml", temp_folder());
+    const double integral = figure(o.result, "angle[z]", "final_value");
+    const double filtered = figure(o.result, "yaw_stats", "max");
+    MESSAGE("integrated " << integral << " deg, filter's largest yaw " << filtered << " deg");
+    // Truth 720 deg; without a gyro scale calibration both are 1-2 % short (data README).
+    CHECK(integral == doctest::Approx(706.22).epsilon(1e-4));
+    CHECK(filtered == doctest::Approx(716.15).epsilon(1e-4));
+}
+
+TEST_CASE("magnetometer graphs: the fit, then the norm's spread below 1 %") {
+    const fs::path out = temp_folder();
+    const auto fit = run_ok("magnetometer_fit.toml", out);
+    CHECK(figure(fit.result, "fit", "points") == 546);
+    CHECK(figure(fit.result, "fit", "bias_y_std") < 1e-3);
+    // The check reads the calibration beside the graph (where the README's command writes it);
+    // here it is in the test's output folder.
+    const auto check = run_ok("magnetometer_check.toml", out,
+                              {"correct.calibration=" + (out / "mag_calibration.toml").string()});
+    const double before =
+        figure(check.result, "before", "std") / figure(check.result, "before", "mean");
+    const double after =
+        figure(check.result, "after", "std") / figure(check.result, "after", "mean");
+    MESSAGE("norm spread " << before << " -> " << after);
+    CHECK(before > 0.13);
+    CHECK(after < 0.006);
+}
