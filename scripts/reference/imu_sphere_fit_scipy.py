@@ -2,18 +2,19 @@
 """Reference for sphere_fit: the magnetometer of data/mpu6050/full-sphere-compass.csv fitted with
 scipy.optimize.least_squares on the same model (b, lower-triangular M, |M (m - b)| = r with r the
 mean distance of the samples from the centre of their bounding box), every sample a point.
-Writes sphere_fit_mag.csv: bias (3), then M's lower triangle row by row (6), then the fitted
+Writes tests/reference/imu/sphere_fit_mag.csv (tolerances in tests/imu/test_sphere_fit.cpp:
+1e-7 on the parameters): bias (3), then M's lower triangle row by row (6), then the fitted
 residual RMS, and the relative spread (std / mean) of |m| before and after.
 
-    /usr/bin/python3 tests/reference/imu/make_sphere_fit_reference.py
+    /usr/bin/python3 scripts/reference/imu_sphere_fit_scipy.py
 """
 import os
 
 import numpy as np
 from scipy.optimize import least_squares
 
-here = os.path.dirname(os.path.abspath(__file__))
-root = os.path.join(here, "..", "..", "..")
+root = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
+here = os.path.join(root, "tests", "reference", "imu")
 d = np.genfromtxt(os.path.join(root, "data", "mpu6050", "full-sphere-compass.csv"),
                   delimiter=",", names=True)
 m = np.vstack([d["mag_x"], d["mag_y"], d["mag_z"]]).T
