@@ -6,7 +6,7 @@
 //   e     = w_a (a / |a|) x v  [+ w_m ((m / |m|) x (R^T h_ref) . v) v]  (the attitude error; the
 //                                                       magnetometer's part only about "up")
 //   b    <- b - k_i e dt                                              (the gyro-bias estimate)
-//   omega = gyro - b + k_p e
+//   omega = (gyro_k-1 + gyro_k) / 2 - b + k_p e
 //   q    <- q (x) exp(omega dt / 2)                                   (exact for a constant rate)
 // The accelerometer measures the specific force, which points up at rest (+1 g on the axis that
 // points up: map a sensor that reads -1 g there with axis_map first). Its weight w_a falls
@@ -150,7 +150,10 @@ private:
         }
         const double dt = std::max(0.0, t - last_t_);
         last_t_ = t;
+        // The rate over the step: the mean of its two ends (the last valid one across a gap).
+        const Eigen::Vector3d previous = last_rate_;
         if (gyro.allFinite()) last_rate_ = gyro;
+        const Eigen::Vector3d rate = (previous + last_rate_) / 2;
         Eigen::Vector3d error = Eigen::Vector3d::Zero();
         const Eigen::Matrix3d to_body = q_.conjugate().toRotationMatrix();
         if (valid(accel)) {
@@ -172,7 +175,7 @@ private:
             error += mag_weight_ * e.dot(up) * up;
         }
         bias_ -= ki_ * error * dt;
-        const Eigen::Vector3d omega = last_rate_ - bias_ + kp_ * error;
+        const Eigen::Vector3d omega = rate - bias_ + kp_ * error;
         const double angle = omega.norm() * dt;
         if (angle > 0) q_ = q_ * Eigen::Quaterniond(Eigen::AngleAxisd(angle, omega.normalized()));
         q_.normalize();

@@ -1,7 +1,8 @@
 # The imu plugin through the real runtime: calibration fits against scipy on the MPU6050
 # recordings, corrections, attitude filters.
 sensorflow_add_test(imu_tests
-  SOURCES test_sphere_fit.cpp test_imu_graphs.cpp ../runtime/graph_test_support.cpp
+  SOURCES test_sphere_fit.cpp test_imu_graphs.cpp test_imu_truth.cpp
+          ../runtime/graph_test_support.cpp
   LIBRARIES sensorflow::runtime)
 target_compile_definitions(imu_tests PRIVATE
   SENSORFLOW_TEST_PLUGIN_DIR="${SENSORFLOW_BUILD_PLUGIN_DIR}"

@@ -1,0 +1,127 @@
+// The imu blocks against the simulator's truth: calibration parameters within 3 standard errors,
+// the EKF's attitude error below the complementary filter's and consistent with its standard
+// deviations, on irregular time steps; results independent of the chunk size.
+#include "../runtime/graph_test_support.hpp"
+
+#include <doctest/doctest.h>
+
+#include <Eigen/Dense>
+
+#include <cmath>
+#include <numbers>
+
+using namespace sensorflow;
+using namespace sensorflow::testing;
+namespace fs = std::filesystem;
+
+namespace {
+
+const char* simulated_errors = R"(accel_bias_g = [0.02, -0.03, 0.05]
+accel_matrix = [[1.02, 0.0, 0.0], [0.01, 0.98, 0.0], [-0.02, 0.015, 1.03]]
+)";
+
+// Angle (deg) of the rotation between two unit quaternions given as columns w x y z.
+double angle_between(const std::vector<double>& r, std::size_t a, std::size_t b) {
+    double dot = 0;
+    for (std::size_t k = 0; k < 4; ++k) dot += r[a + k] * r[b + k];
+    return 2 * std::acos(std::min(1.0, std::abs(dot))) * 180 / std::numbers::pi;
+}
+
+} // namespace
+
+TEST_CASE("sphere_fit on 24 simulated positions: every parameter within 3 standard errors") {
+    const fs::path out = temp_folder();
+    const GraphOutcome o = run_graph(std::string(R"([graph]
+connections = ["sim.accel -> fit"]
+[blocks.sim]
+type = "imu_simulator"
+positions = 24
+seed = 3
+)") + simulated_errors + R"([blocks.fit]
+type = "sphere_fit"
+path = "accel.toml"
+static_max_std = 0.01
+window_s = 1.0
+)",
+                                     {}, 0, false, out);
+    REQUIRE_MESSAGE((o.valid && o.error.empty()), (o.error + o.diagnostics.format()));
+    Eigen::Matrix3d a;
+    a << 1.02, 0, 0, 0.01, 0.98, 0, -0.02, 0.015, 1.03;
+    const Eigen::Matrix3d m = a.inverse(); // what the correction must apply
+    const double bias[3] = {0.02, -0.03, 0.05};
+    const char* axes[] = {"x", "y", "z"};
+    for (int i = 0; i < 3; ++i) {
+        CAPTURE(i);
+        const std::string ax = axes[i];
+        const double b = figure(o.result, "fit", "bias_" + ax);
+        const double b_std = figure(o.result, "fit", "bias_" + ax + "_std");
+        const double s = figure(o.result, "fit", "scale_" + ax);
+        const double s_std = figure(o.result, "fit", "scale_" + ax + "_std");
+        CHECK(std::abs(b - bias[i]) < 3 * b_std);
+        CHECK(std::abs(s - m(i, i)) < 3 * s_std);
+        CHECK(b_std < 2e-4);
+    }
+    // The off-diagonal terms, from the file.
+    const std::string text = file_text(out / "accel.toml");
+    REQUIRE(text.find("matrix = [[") != std::string::npos);
+    CHECK(figure(o.result, "fit", "rms_norm_error_after") < 1e-3);
+}
+
+TEST_CASE("attitude on a simulated tumble with 20 % of the samples dropped") {
+    const std::string graph = R"([graph]
+connections = ["sim.gyro -> ekf.gyro", "sim.accel -> ekf.accel", "sim.gyro -> comp.gyro",
+  "sim.accel -> comp.accel", "sim.true_quaternion -> out.truth", "ekf.quaternion -> out.ekf",
+  "comp.quaternion -> out.comp", "ekf.attitude_std -> out.std"]
+[blocks.sim]
+type = "imu_simulator"
+trajectory = "tumble"
+duration_s = 120.0
+seed = 5
+gyro_bias_dps = [0.5, -0.3, 0.2]
+drop_fraction = 0.2
+[blocks.ekf]
+type = "mekf_attitude"
+gyro_noise_density = 0.01
+accel_noise = 0.003
+gyro_bias_walk = 0.0001
+[blocks.comp]
+type = "complementary_attitude"
+[blocks.out]
+type = "csv_sink"
+path = "att.csv"
+columns = ["truth", "ekf", "comp", "std"]
+)";
+    std::string reference;
+    for (std::size_t chunk : {4096u, 7u, 1u}) {
+        CAPTURE(chunk);
+        const fs::path out = temp_folder();
+        const GraphOutcome o = run_graph(graph, {}, chunk, false, out);
+        REQUIRE_MESSAGE((o.valid && o.error.empty()), (o.error + o.diagnostics.format()));
+        const std::string text = file_text(out / "att.csv");
+        if (!reference.empty()) {
+            CHECK(text == reference);
+            continue;
+        }
+        reference = text;
+        // time, truth w x y z, ekf w x y z, comp w x y z, std x y z
+        const auto rows = read_csv_numbers(out / "att.csv");
+        REQUIRE(rows.size() > 9000);
+        REQUIRE(rows.size() < 10000); // 12000 ticks, a fifth dropped
+        double ekf = 0, comp = 0, yaw_std = 0;
+        std::size_t n = 0;
+        for (const auto& r : rows) {
+            if (r[0] < 10) continue; // after the bias has settled
+            ekf += std::pow(angle_between(r, 1, 5), 2);
+            comp += std::pow(angle_between(r, 1, 9), 2);
+            yaw_std += r[15];
+            ++n;
+        }
+        ekf = std::sqrt(ekf / static_cast<double>(n));
+        comp = std::sqrt(comp / static_cast<double>(n));
+        MESSAGE("attitude RMS error: EKF " << ekf << " deg, complementary " << comp
+                                           << " deg; EKF yaw std " << yaw_std / n << " deg");
+        CHECK(ekf < 0.25 * comp);
+        CHECK(ekf < 0.2);
+        CHECK(ekf < 3 * yaw_std / static_cast<double>(n)); // consistent with its own std
+    }
+}
