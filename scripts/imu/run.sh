@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# The 3-axis IMU walk-through in one command (graphs/imu/README.md): the gyro axis signs from
+# the data, the magnetometer's calibration and its check, the attitude through roll and tilt, the
+# two turns about z, and the figures.
+#
+#   scripts/imu/run.sh OUTDIR
+#
+# Everything is written to OUTDIR (the magnetometer calibration, the CSVs, attitude.png and
+# magnetometer.png). The sensorflow binary is $SENSORFLOW, or build/bin/sensorflow in this
+# repository; the figures need Debian's python3-matplotlib ($PYTHON, default /usr/bin/python3)
+# and are skipped, with a message, when it is missing.
+set -euo pipefail
+
+repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+sf=${SENSORFLOW:-$repo/build/bin/sensorflow}
+python=${PYTHON:-/usr/bin/python3}
+graphs=$repo/graphs/imu
+
+[[ $# -eq 1 ]] || { echo "usage: $0 OUTDIR" >&2; exit 2; }
+out=$1
+mkdir -p "$out"
+
+run() { # graph, then extra arguments; the report goes to OUTDIR/NAME.log
+  local name=$1
+  shift
+  echo "== $name"
+  "$sf" run "$graphs/$name.toml" --out "$out" "$@" >"$out/$name.log" 2>&1
+  grep -E "gyro signs|sphere_fit|final_value|yaw_stats.max|^(before|after)\.(mean|std)" \
+    "$out/$name.log" || true
+}
+
+run axis_signs
+run magnetometer_fit
+run magnetometer_check --set "correct.calibration=$out/mag_calibration.toml"
+run attitude
+run turn_z
+
+if "$python" -c "import matplotlib, numpy" 2>/dev/null; then
+  "$python" "$repo/scripts/imu/figures.py" "$out"
+else
+  echo "figures skipped: $python has no matplotlib (Debian: python3-matplotlib)"
+fi
