@@ -2,6 +2,7 @@
 #include "axis_correction.hpp"
 #include "axis_sign_check.hpp"
 #include "complementary_filter.hpp"
+#include "gyro_scale_fit.hpp"
 #include "imu_simulator.hpp"
 #include "mekf_attitude.hpp"
 #include "sphere_fit_sink.hpp"
@@ -10,4 +11,5 @@ using namespace sensorflow::imu;
 
 SENSORFLOW_PLUGIN("imu", sensorflow::block<SphereFit>(), sensorflow::block<AxisCorrection>(),
                   sensorflow::block<ComplementaryAttitude>(), sensorflow::block<AxisSignCheck>(),
-                  sensorflow::block<ImuSimulator>(), sensorflow::block<MekfAttitude>())
+                  sensorflow::block<ImuSimulator>(), sensorflow::block<MekfAttitude>(),
+                  sensorflow::block<GyroScaleFit>())

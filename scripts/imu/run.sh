@@ -25,7 +25,7 @@ run() { # graph, then extra arguments; the report goes to OUTDIR/NAME.log
   shift
   echo "== $name"
   "$sf" run "$graphs/$name.toml" --out "$out" "$@" >"$out/$name.log" 2>&1
-  grep -E "gyro signs|sphere_fit|final_value|yaw_stats.max|^(before|after)\.(mean|std)" \
+  grep -E "gyro signs|sphere_fit|gyro_scale_fit|final_value|yaw_stats.max|^(before|after)\.(mean|std)" \
     "$out/$name.log" || true
 }
 
@@ -34,6 +34,13 @@ run magnetometer_fit
 run magnetometer_check --set "correct.calibration=$out/mag_calibration.toml"
 run attitude
 run turn_z
+run gyro_scale_fit
+for r in z x-forward x-up y-left; do
+  echo "== turn.toml on rotate-2x360-ccw-$r"
+  "$sf" run "$graphs/turn.toml" --out "$out" --set "scale.calibration=$out/gyro_scale.toml" \
+    --set "src.path=$repo/data/mpu6050/rotate-2x360-ccw-$r.csv" >"$out/turn-$r.log" 2>&1
+  grep -E "final_value" "$out/turn-$r.log" || true
+done
 
 if "$python" -c "import matplotlib, numpy" 2>/dev/null; then
   "$python" "$repo/scripts/imu/figures.py" "$out"

@@ -27,6 +27,8 @@ after=$(grep -oP '^after\.std = \K\S+' "$work/run.log"); am=$(grep -oP '^after\.
 awk -v b="$before" -v bm="$bm" -v a="$after" -v am="$am" \
   'BEGIN { exit !(b / bm > 0.13 && a / am < 0.01) }' || fail "norm spread $before/$bm -> $after/$am"
 grep -q "^angle\[z\].final_value = 706\.2" "$work/run.log" || fail "integrated turn"
+grep -q "^angle\[z\].final_value = 717\.7" "$work/out/turn-z.log" || fail "calibrated z turn"
+grep -q "^angle\[x\].final_value = 716\.3" "$work/out/turn-x-forward.log" || fail "calibrated x turn"
 for f in attitude.csv mag_corrected.csv; do [[ -s $work/out/$f ]] || fail "$f missing"; done
 
 if "$python" -c "import matplotlib, numpy" 2>/dev/null; then

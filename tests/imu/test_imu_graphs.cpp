@@ -127,3 +127,33 @@ TEST_CASE("magnetometer graphs: the fit, then the norm's spread below 1 %") {
     CHECK(before > 0.13);
     CHECK(after < 0.006);
 }
+
+TEST_CASE("gyro_scale_fit.toml on roll and tilt, checked on the four two-turn recordings") {
+    const fs::path out = temp_folder();
+    const auto fit = run_ok("gyro_scale_fit.toml", out);
+    CHECK(figure(fit.result, "fit", "quiet_instants") == 850);
+    CHECK(figure(fit.result, "fit", "scale_z_std") > 0.02); // z: weakly determined by gravity
+    CHECK(figure(fit.result, "fit", "scale_x") == doctest::Approx(1.01278).epsilon(1e-4));
+    CHECK(figure(fit.result, "fit", "scale_y") == doctest::Approx(0.96804).epsilon(1e-4));
+    CHECK(figure(fit.result, "fit", "scale_z") == doctest::Approx(1.01635).epsilon(1e-4));
+    CHECK(figure(fit.result, "fit", "rms_angle_after_deg") <
+          figure(fit.result, "fit", "rms_angle_before_deg"));
+    const fs::path data = fs::path(SENSORFLOW_SOURCE_DIR) / "data" / "mpu6050";
+    // Truth 720 deg each; the y turn reads negative: in the accelerometer's frame it is about -y.
+    const std::vector<std::tuple<std::string, std::string, double>> turns = {
+        {"z", "angle[z]", 717.77},
+        {"x-forward", "angle[x]", 716.38},
+        {"x-up", "angle[x]", 717.89},
+        {"y-left", "angle[y]", -704.29}};
+    for (const auto& [recording, channel, expected] : turns) {
+        CAPTURE(recording);
+        const auto turn =
+            run_ok("turn.toml", temp_folder(),
+                   {"scale.calibration=" + (out / "gyro_scale.toml").string(),
+                    "src.path=" + (data / ("rotate-2x360-ccw-" + recording + ".csv")).string()});
+        const double angle = figure(turn.result, channel, "final_value");
+        MESSAGE(recording << ": " << angle << " deg");
+        CHECK(angle == doctest::Approx(expected).epsilon(1e-4));
+        if (recording != "y-left") CHECK(std::abs(std::abs(angle) / 720 - 1) < 0.015);
+    }
+}

@@ -125,3 +125,33 @@ columns = ["truth", "ekf", "comp", "std"]
         CHECK(ekf < 3 * yaw_std / static_cast<double>(n)); // consistent with its own std
     }
 }
+
+TEST_CASE("gyro_scale_fit on 24 simulated positions: the scales within 0.1 % of truth") {
+    const fs::path out = temp_folder();
+    const GraphOutcome o = run_graph(R"([graph]
+connections = ["sim.gyro -> fit.gyro", "sim.accel -> fit.accel"]
+[blocks.sim]
+type = "imu_simulator"
+positions = 24
+seed = 7
+gyro_matrix = [[1.03, 0.0, 0.0], [0.0, 0.97, 0.0], [0.0, 0.0, 1.015]]
+[blocks.fit]
+type = "gyro_scale_fit"
+path = "gyro.toml"
+quiet_rate = 1.0
+)",
+                                     {}, 0, false, out);
+    REQUIRE_MESSAGE((o.valid && o.error.empty()), (o.error + o.diagnostics.format()));
+    const double truth[3] = {1 / 1.03, 1 / 0.97, 1 / 1.015}; // the correction inverts A_g
+    const char* axes[] = {"x", "y", "z"};
+    for (int i = 0; i < 3; ++i) {
+        CAPTURE(i);
+        const double s = figure(o.result, "fit", std::string("scale_") + axes[i]);
+        const double e = figure(o.result, "fit", std::string("scale_") + axes[i] + "_std");
+        MESSAGE(std::string(axes[i]) << ": " << s << " +- " << e << " (truth " << truth[i] << ")");
+        // Within 0.1 % (measured: 0.02-0.09 %); the reported standard errors are a lower bound
+        // (the anchor's noise is shared by every residual): the errors reach 8 of them.
+        CHECK(std::abs(s - truth[i]) < 1e-3 * truth[i]);
+        CHECK(std::abs(s - truth[i]) < 10 * e);
+    }
+}

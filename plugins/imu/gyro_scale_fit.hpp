@@ -1,0 +1,288 @@
+// `gyro_scale_fit`: the gyroscope's per-axis scale factors from a recording that turns about
+// every axis with pauses, without a turntable: gravity carried by the scaled gyro alone must
+// stay with the accelerometer at the quiet instants (imu_tk's gyro calibration, Tedaldi et al.
+// 2014, with quiet instants in place of static intervals). Writes the calibration axis_correction
+// reads (M = diag(s), b = 0).
+//
+// Residuals: r_k = u_k(s) x (a_k / |a_k|) at every quiet sample k after the first, u carried from
+// the first's direction with du/dt = -(s w) x u (exact rotation of each step's mean rate).
+// Minimized by
+// Levenberg-Marquardt; the Jacobian by forward differences, all carried in the same pass over the
+// recording, which is kept in a scratch file (bounded memory; one pass per iteration). Standard
+// errors: cluster-robust (sandwich) over the quiet stretches, (J^T J)^-1 (sum_c g_c g_c^T)
+// (J^T J)^-1 with g_c = J_c^T r_c, since the residuals of one stretch share their errors; the
+// stretches are still linked by the propagation (the anchor's noise is in every residual), so
+// the errors are a lower bound: on simulated rests the scales' errors were up to 8 of them
+// (tests/imu/test_imu_truth.cpp), 0.02-0.09 % in scale.
+#pragma once
+
+#include "axis_calibration_file.hpp"
+
+#include <sensorflow/estimation/spill_file.hpp>
+#include <sensorflow/sdk.hpp>
+
+#include <Eigen/Dense>
+#include <Eigen/Geometry>
+
+#include <array>
+#include <cmath>
+#include <memory>
+#include <numbers>
+
+namespace sensorflow::imu {
+
+class GyroScaleFit final : public Block {
+public:
+    static BlockSpec spec() {
+        return BlockSpec("gyro_scale_fit",
+                         "Fits the gyroscope's per-axis scale factors so that gravity carried "
+                         "by the gyro alone stays with the accelerometer at quiet instants; "
+                         "writes the calibration axis_correction reads, with standard errors.\n\n"
+                         "Feed it body-frame rates with the offsets removed (and the signs "
+                         "axis_sign_check finds) from a recording that turns about every axis.")
+            .on_missing(MissingPolicy::bridge,
+                        "a missing gyro sample is bridged with the last valid rate; a missing "
+                        "accelerometer sample is not compared")
+            .vector_input("gyro", "angular rate, body axes, offsets removed", 3)
+            .vector_input("accel", "accelerometer, body axes", 3)
+            .param(ParamSpec::output_file("path", "calibration TOML to write").require())
+            .param(ParamSpec::real("quiet_accel", "a quiet instant's |a| differs from rest by "
+                                                  "at most this fraction")
+                       .default_to(0.02)
+                       .above(0))
+            .param(ParamSpec::real("quiet_rate", "and its |w| is below this, gyro unit")
+                       .default_to(20.0)
+                       .above(0));
+    }
+    void start(StartContext& ctx) override {
+        const Parameters& p = ctx.params();
+        const std::string& unit = ctx.input(0).unit;
+        if (unit == "deg/s" || unit.empty())
+            rate_scale_ = std::numbers::pi / 180.0;
+        else if (unit == "rad/s")
+            rate_scale_ = 1.0;
+        else
+            throw ConfigError("the gyro input is in " + unit +
+                                  "; gyro_scale_fit takes deg/s or rad/s",
+                              p.block_location(), "convert it with unit_convert");
+        unit_ = unit;
+        quiet_accel_ = p.real("quiet_accel");
+        quiet_rate_ = p.real("quiet_rate") * rate_scale_;
+        uniform_ = ctx.input(0).is_uniform();
+        period_ = ctx.input(0).sample_period_s();
+        t0_ = ctx.input(0).start_time_s;
+        out_.reset(p.string("path"));
+        OutputFile::check_writable(out_.target(), p.where("path"));
+        provenance_ = ctx.provenance();
+        if (!ctx.dry_run())
+            spill_ = std::make_unique<estimation::SpillFile>(ctx.scratch_dir(), record_size);
+    }
+    void process(ProcessContext& ctx) override {
+        const auto time = ctx.in_time(0);
+        const std::size_t n = ctx.in(0).size();
+        buffer_.clear();
+        for (std::size_t i = 0; i < n; ++i) {
+            const double t =
+                uniform_ ? t0_ + static_cast<double>(ctx.in_position(0) + i) * period_ : time[i];
+            Eigen::Vector3d w(ctx.in(0, 0)[i], ctx.in(0, 1)[i], ctx.in(0, 2)[i]);
+            w *= rate_scale_;
+            const Eigen::Vector3d a(ctx.in(1, 0)[i], ctx.in(1, 1)[i], ctx.in(1, 2)[i]);
+            const bool a_valid = a.allFinite() && a.norm() > 0;
+            if (!w.allFinite()) w = last_rate_;
+            if (!have_rest_ && a_valid && w.norm() < quiet_rate_) {
+                rest_norm_ = a.norm();
+                have_rest_ = true;
+            }
+            const bool quiet = have_rest_ && a_valid && w.norm() < quiet_rate_ &&
+                               std::abs(a.norm() / rest_norm_ - 1.0) <= quiet_accel_;
+            const double dt = started_ ? std::max(0.0, t - last_t_) : 0.0;
+            started_ = true;
+            last_t_ = t;
+            last_rate_ = w;
+            const double nan = missing_sample;
+            const std::array<double, record_size> record{dt,
+                                                         w.x(),
+                                                         w.y(),
+                                                         w.z(),
+                                                         quiet ? a.x() : nan,
+                                                         quiet ? a.y() : nan,
+                                                         quiet ? a.z() : nan};
+            buffer_.insert(buffer_.end(), record.begin(), record.end());
+            quiet_count_ += quiet;
+        }
+        if (!buffer_.empty()) spill_->append(buffer_.size() / record_size, buffer_.data());
+    }
+    void finish(FinishContext& ctx) override;
+
+private:
+    static constexpr std::size_t record_size = 7; // dt, w (3), a (3; NaN when not quiet)
+
+    struct Pass {
+        Eigen::Matrix3d jtj = Eigen::Matrix3d::Zero();
+        // Sum over the quiet stretches c of g_c g_c^T, g_c = sum over c of J_k^T r_k: the middle
+        // of the cluster-robust covariance (the residuals of one stretch share their errors).
+        Eigen::Matrix3d meat = Eigen::Matrix3d::Zero();
+        std::uint64_t stretches = 0;
+        Eigen::Vector3d jtr = Eigen::Vector3d::Zero();
+        double cost = 0.0;
+        std::uint64_t residuals = 0;
+    };
+
+    // One pass over the recording for scales s (and s + h e_j for the Jacobian). Gravity's
+    // direction is taken at the first quiet sample and carried by the scaled gyro alone to every
+    // later quiet sample. Measured on the MPU6050 recordings this beats restarting at each quiet
+    // stretch (imu_tk's static-to-static residuals: a hand-held "quiet" sample carries linear
+    // acceleration, and one at each end of every motion biased the scales by 1-3 %) and
+    // anchoring at the first stretch's mean direction (which left the z scale 15 % off).
+    Pass evaluate(const Eigen::Vector3d& s, bool jacobian) {
+        constexpr double h = 1e-6;
+        std::array<Eigen::Vector3d, 4> scales{s, s, s, s};
+        for (int j = 0; j < 3; ++j) scales[static_cast<std::size_t>(j) + 1](j) += h;
+        const std::size_t tracks = jacobian ? 4 : 1;
+        std::array<Eigen::Vector3d, 4> up;
+        up.fill(Eigen::Vector3d::UnitZ());
+        bool carrying = false;
+        Eigen::Vector3d previous = Eigen::Vector3d::Zero();
+        Pass pass;
+        Eigen::Vector3d stretch = Eigen::Vector3d::Zero();
+        bool in_stretch = false;
+        auto close_stretch = [&] {
+            if (!in_stretch) return;
+            pass.meat += stretch * stretch.transpose();
+            ++pass.stretches;
+            stretch.setZero();
+            in_stretch = false;
+        };
+        std::vector<double> block;
+        constexpr std::size_t block_records = 4096;
+        for (std::size_t first = 0; first < spill_->size(); first += block_records) {
+            const std::size_t count = std::min(block_records, spill_->size() - first);
+            block.resize(count * record_size);
+            spill_->read(first, count, block.data());
+            for (std::size_t k = 0; k < count; ++k) {
+                const double* r = block.data() + k * record_size;
+                const Eigen::Vector3d w(r[1], r[2], r[3]), a(r[4], r[5], r[6]);
+                const bool quiet = std::isfinite(r[4]);
+                const Eigen::Vector3d mean = (previous + w) / 2;
+                previous = w;
+                if (!carrying) { // the first quiet sample: the anchor
+                    if (quiet) {
+                        up.fill(a.normalized());
+                        carrying = true;
+                    }
+                    continue;
+                }
+                for (std::size_t j = 0; j < tracks; ++j) {
+                    const Eigen::Vector3d omega = scales[j].cwiseProduct(mean);
+                    const double angle = omega.norm() * r[0];
+                    if (angle > 0) up[j] = Eigen::AngleAxisd(-angle, omega.normalized()) * up[j];
+                }
+                if (!quiet) {
+                    close_stretch();
+                    continue;
+                }
+                const Eigen::Vector3d m = a.normalized();
+                const Eigen::Vector3d base = up[0].cross(m);
+                pass.cost += base.squaredNorm();
+                pass.residuals += 3;
+                in_stretch = true;
+                if (!jacobian) continue;
+                Eigen::Matrix3d j;
+                for (int c = 0; c < 3; ++c)
+                    j.col(c) = (up[static_cast<std::size_t>(c) + 1].cross(m) - base) / h;
+                pass.jtj += j.transpose() * j;
+                pass.jtr += j.transpose() * base;
+                stretch += j.transpose() * base;
+            }
+        }
+        close_stretch();
+        return pass;
+    }
+
+    double rate_scale_ = 1.0, quiet_accel_ = 0.02, quiet_rate_ = 0.0, rest_norm_ = 1.0;
+    double period_ = 0.0, t0_ = 0.0, last_t_ = 0.0;
+    bool uniform_ = true, started_ = false, have_rest_ = false;
+    std::uint64_t quiet_count_ = 0;
+    Eigen::Vector3d last_rate_ = Eigen::Vector3d::Zero();
+    std::vector<double> buffer_;
+    std::unique_ptr<estimation::SpillFile> spill_;
+    std::string unit_, provenance_;
+    OutputFile out_;
+};
+
+inline void GyroScaleFit::finish(FinishContext& ctx) {
+    if (quiet_count_ < 10 || evaluate(Eigen::Vector3d::Ones(), false).stretches < 3)
+        throw DataError(
+            "gyro_scale_fit found " + std::to_string(quiet_count_) +
+            " quiet instants and fewer than three quiet stretches after the first; it needs "
+            "pauses between turns about every axis "
+            "(or raise quiet_accel, quiet_rate)");
+    Eigen::Vector3d s = Eigen::Vector3d::Ones();
+    Pass pass = evaluate(s, true);
+    const double cost_before = pass.cost;
+    double lambda = 1e-3;
+    int iterations = 0;
+    for (; iterations < 50; ++iterations) {
+        Eigen::Matrix3d damped = pass.jtj;
+        damped.diagonal() += lambda * pass.jtj.diagonal().cwiseMax(1e-12);
+        const Eigen::Vector3d step = damped.ldlt().solve(-pass.jtr);
+        const Pass trial = evaluate(s + step, false);
+        if (std::isfinite(trial.cost) && trial.cost < pass.cost) {
+            s += step;
+            const bool small = step.norm() < 1e-9;
+            pass = evaluate(s, true);
+            lambda = std::max(lambda / 10, 1e-12);
+            if (small) break;
+        } else {
+            lambda *= 10;
+            if (lambda > 1e10) break;
+        }
+    }
+    const double n = static_cast<double>(pass.residuals);
+    // Cluster-robust (sandwich) covariance over the quiet stretches, with the small-sample
+    // factor G / (G - 1).
+    const Eigen::Matrix3d bread = pass.jtj.inverse();
+    const double g = static_cast<double>(pass.stretches);
+    const Eigen::Matrix3d cov = bread * pass.meat * bread * (g > 1 ? g / (g - 1) : 1.0);
+    const Eigen::Vector3d std_error = cov.diagonal().cwiseSqrt();
+    const double rms_before = std::sqrt(cost_before / (n / 3)) * 180 / std::numbers::pi;
+    const double rms_after = std::sqrt(pass.cost / (n / 3)) * 180 / std::numbers::pi;
+
+    auto row = [](double a, double b, double c) { return Value(Value::Array{a, b, c}).to_toml(); };
+    std::string text = "# written by sensorflow gyro_scale_fit: corrected = matrix (raw - bias)\n";
+    text += "# " + provenance_ + "\n[axis_calibration]\n";
+    text += "unit = " + Value(unit_).to_toml() + "\n";
+    text += "bias = " + row(0, 0, 0) + "\n";
+    std::string m = "[";
+    for (int i = 0; i < 3; ++i) {
+        if (i) m += ", ";
+        m += row(i == 0 ? s(0) : 0, i == 1 ? s(1) : 0, i == 2 ? s(2) : 0);
+    }
+    text += "matrix = " + m + "]\n";
+    text += "scale_std = " + row(std_error(0), std_error(1), std_error(2)) + "\n";
+    text += "quiet_instants = " + std::to_string(quiet_count_) + "\n";
+    text += "rms_angle_before_deg = " + Value(rms_before).to_toml() + "\n";
+    text += "rms_angle_after_deg = " + Value(rms_after).to_toml() + "\n";
+    out_.write(text);
+    ctx.publish(out_);
+
+    const char* axes = "xyz";
+    ctx.report("quiet_instants", static_cast<double>(quiet_count_));
+    ctx.report("quiet_stretches", static_cast<double>(pass.stretches));
+    ctx.report("rms_angle_before_deg", rms_before, "deg");
+    ctx.report("rms_angle_after_deg", rms_after, "deg");
+    for (int a = 0; a < 3; ++a) {
+        ctx.report(std::string("scale_") + axes[a], s(a));
+        ctx.report(std::string("scale_") + axes[a] + "_std", std_error(a));
+    }
+    char line[240];
+    std::snprintf(line, sizeof line,
+                  "gyro_scale_fit: %llu quiet instants, gravity misfit %.3f -> %.3f deg RMS; "
+                  "scale x %.5f +- %.2g, y %.5f +- %.2g, z %.5f +- %.2g; written to %s",
+                  static_cast<unsigned long long>(quiet_count_), rms_before, rms_after, s(0),
+                  std_error(0), s(1), std_error(1), s(2), std_error(2),
+                  out_.target().string().c_str());
+    ctx.print(line);
+}
+
+} // namespace sensorflow::imu
