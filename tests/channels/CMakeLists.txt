@@ -6,4 +6,4 @@ sensorflow_add_test(channels_tests
 target_compile_definitions(channels_tests PRIVATE
   SENSORFLOW_TEST_PLUGIN_DIR="${SENSORFLOW_BUILD_PLUGIN_DIR}"
   SENSORFLOW_PROBE_PLUGIN_DIR="${SENSORFLOW_BUILD_PLUGIN_DIR}")
-add_dependencies(channels_tests channels sources sinks arithmetic prefilters timing)
+add_dependencies(channels_tests channels sources sinks arithmetic prefilters timing corrections)

@@ -260,3 +260,90 @@ TEST_CASE("a multichannel filter restarts each channel at its own gaps, streamin
         }
     }
 }
+
+TEST_CASE("temperature calibration per axis: polyfit and temperature_correction on 3 channels") {
+    // Three axes with their own quadratic offset in temperature, one chamber temperature shared.
+    const std::string axes = R"(
+[blocks.chamber]
+type = "thermal_ramp"
+sample_rate_hz = 10.0
+low_degc = 10.0
+high_degc = 50.0
+ramp_s = 600.0
+[blocks.bx]
+type = "polynomial"
+coefficients = [0.5, 0.01, 5e-4]
+centre = 30.0
+[blocks.by]
+type = "polynomial"
+coefficients = [-0.2, 0.03, 0.0]
+centre = 30.0
+[blocks.bz]
+type = "polynomial"
+coefficients = [1.0, -0.02, 1e-3]
+centre = 30.0
+[blocks.offsets]
+type = "merge"
+channels = ["x", "y", "z"]
+unit = "deg/s"
+[blocks.nx]
+type = "white_noise"
+std_dev = 0.05
+samples = 12001
+sample_rate_hz = 10.0
+seed = 1
+[blocks.ny]
+type = "white_noise"
+std_dev = 0.05
+samples = 12001
+sample_rate_hz = 10.0
+seed = 2
+[blocks.nz]
+type = "white_noise"
+std_dev = 0.05
+samples = 12001
+sample_rate_hz = 10.0
+seed = 3
+[blocks.noise]
+type = "merge"
+channels = ["x", "y", "z"]
+unit = "deg/s"
+[blocks.gyro]
+type = "add"
+)";
+    const std::string wiring =
+        R"("chamber -> bx -> offsets.x", "chamber -> by -> offsets.y", "chamber -> bz -> offsets.z",
+  "nx -> noise.x", "ny -> noise.y", "nz -> noise.z", "offsets -> gyro.a", "noise -> gyro.b")";
+    const fs::path folder = temp_folder();
+    const GraphOutcome fit = run_graph("[graph]\nconnections = [" + wiring +
+                                           R"(, "gyro -> fit.in", "chamber -> fit.temperature"]
+[blocks.fit]
+type = "polyfit"
+path = "offset_{channel}.toml"
+max_order = 3
+t_ref_degc = 30.0
+)" + axes,
+                                       {}, 0, false, folder);
+    REQUIRE_MESSAGE((fit.valid && fit.error.empty()), (fit.error + fit.diagnostics.format()));
+    for (const char* axis : {"x", "y", "z"})
+        CHECK(fs::exists(folder / ("offset_" + std::string(axis) + ".toml")));
+    const GraphOutcome corrected =
+        run_graph("[graph]\nconnections = [" + wiring +
+                      R"(, "gyro -> correct.in", "chamber -> correct.temperature", "correct -> s"]
+[blocks.correct]
+type = "temperature_correction"
+calibration = ")" + (folder / "offset_{channel}.toml").string() +
+                      R"("
+[blocks.s]
+type = "stats"
+)" + axes,
+                  {}, 0, false, temp_folder());
+    REQUIRE_MESSAGE((corrected.valid && corrected.error.empty()),
+                    (corrected.error + corrected.diagnostics.format()));
+    for (const char* axis : {"x", "y", "z"}) {
+        CAPTURE(axis);
+        const std::string block = "s[" + std::string(axis) + "]";
+        CHECK(std::abs(figure(corrected.result, block, "mean")) < 0.003);
+        CHECK(figure(corrected.result, block, "std") == doctest::Approx(0.05).epsilon(0.05));
+    }
+}
