@@ -5,6 +5,7 @@
 #include "gyro_scale_fit.hpp"
 #include "imu_simulator.hpp"
 #include "mekf_attitude.hpp"
+#include "mekf_smoother.hpp"
 #include "sphere_fit_sink.hpp"
 
 using namespace sensorflow::imu;
@@ -12,4 +13,4 @@ using namespace sensorflow::imu;
 SENSORFLOW_PLUGIN("imu", sensorflow::block<SphereFit>(), sensorflow::block<AxisCorrection>(),
                   sensorflow::block<ComplementaryAttitude>(), sensorflow::block<AxisSignCheck>(),
                   sensorflow::block<ImuSimulator>(), sensorflow::block<MekfAttitude>(),
-                  sensorflow::block<GyroScaleFit>())
+                  sensorflow::block<GyroScaleFit>(), sensorflow::block<MekfSmoother>())

@@ -67,11 +67,12 @@ window_s = 1.0
     CHECK(figure(o.result, "fit", "rms_norm_error_after") < 1e-3);
 }
 
-TEST_CASE("attitude on a simulated tumble with 20 % of the samples dropped") {
+TEST_CASE("attitude on a simulated tumble with 20 % of the samples dropped: filter, smoother") {
     const std::string graph = R"([graph]
 connections = ["sim.gyro -> ekf.gyro", "sim.accel -> ekf.accel", "sim.gyro -> comp.gyro",
   "sim.accel -> comp.accel", "sim.true_quaternion -> out.truth", "ekf.quaternion -> out.ekf",
-  "comp.quaternion -> out.comp", "ekf.attitude_std -> out.std"]
+  "comp.quaternion -> out.comp", "ekf.attitude_std -> out.std", "sim.gyro -> rts.gyro",
+  "sim.accel -> rts.accel", "rts.quaternion -> out.rts", "rts.attitude_std -> out.rts_std"]
 [blocks.sim]
 type = "imu_simulator"
 trajectory = "tumble"
@@ -84,12 +85,17 @@ type = "mekf_attitude"
 gyro_noise_density = 0.01
 accel_noise = 0.003
 gyro_bias_walk = 0.0001
+[blocks.rts]
+type = "mekf_smoother"
+gyro_noise_density = 0.01
+accel_noise = 0.003
+gyro_bias_walk = 0.0001
 [blocks.comp]
 type = "complementary_attitude"
 [blocks.out]
 type = "csv_sink"
 path = "att.csv"
-columns = ["truth", "ekf", "comp", "std"]
+columns = ["truth", "ekf", "comp", "std", "rts", "rts_std"]
 )";
     std::string reference;
     for (std::size_t chunk : {4096u, 7u, 1u}) {
@@ -103,23 +109,29 @@ columns = ["truth", "ekf", "comp", "std"]
             continue;
         }
         reference = text;
-        // time, truth w x y z, ekf w x y z, comp w x y z, std x y z
+        // time, truth w x y z, ekf w x y z, comp w x y z, std x y z, rts w x y z, rts_std x y z
         const auto rows = read_csv_numbers(out / "att.csv");
         REQUIRE(rows.size() > 9000);
         REQUIRE(rows.size() < 10000); // 12000 ticks, a fifth dropped
-        double ekf = 0, comp = 0, yaw_std = 0;
+        double ekf = 0, comp = 0, rts = 0, yaw_std = 0, rts_yaw_std = 0;
         std::size_t n = 0;
         for (const auto& r : rows) {
             if (r[0] < 10) continue; // after the bias has settled
             ekf += std::pow(angle_between(r, 1, 5), 2);
             comp += std::pow(angle_between(r, 1, 9), 2);
+            rts += std::pow(angle_between(r, 1, 16), 2);
             yaw_std += r[15];
+            rts_yaw_std += r[22];
             ++n;
         }
         ekf = std::sqrt(ekf / static_cast<double>(n));
         comp = std::sqrt(comp / static_cast<double>(n));
-        MESSAGE("attitude RMS error: EKF " << ekf << " deg, complementary " << comp
-                                           << " deg; EKF yaw std " << yaw_std / n << " deg");
+        rts = std::sqrt(rts / static_cast<double>(n));
+        MESSAGE("attitude RMS error: EKF " << ekf << " deg, smoother " << rts << ", complementary "
+                                           << comp << "; EKF yaw std " << yaw_std / n
+                                           << ", smoother's " << rts_yaw_std / n);
+        CHECK(rts < 0.85 * ekf);
+        CHECK(rts_yaw_std < yaw_std);
         CHECK(ekf < 0.25 * comp);
         CHECK(ekf < 0.2);
         CHECK(ekf < 3 * yaw_std / static_cast<double>(n)); // consistent with its own std
