@@ -8,6 +8,8 @@
 // about the wrong axis. The same holds whatever the accelerometer's own sign: u starts from it.
 #pragma once
 
+#include "imu_inputs.hpp"
+
 #include <sensorflow/sdk.hpp>
 
 #include <Eigen/Geometry>
@@ -45,16 +47,7 @@ public:
     }
     void start(StartContext& ctx) override {
         const Parameters& p = ctx.params();
-        const std::string& unit = ctx.input(0).unit;
-        if (unit == "deg/s" || unit.empty())
-            rate_scale_ = std::numbers::pi / 180.0;
-        else if (unit == "rad/s")
-            rate_scale_ = 1.0;
-        else
-            throw ConfigError("the gyro input is in " + unit +
-                                  "; axis_sign_check takes deg/s "
-                                  "or rad/s",
-                              p.block_location(), "convert it with unit_convert");
+        rate_scale_ = radians_per_second(ctx, 0, "axis_sign_check");
         quiet_accel_ = p.real("quiet_accel");
         quiet_rate_ = p.real("quiet_rate") * rate_scale_;
         if (p.has("expect")) {
@@ -77,18 +70,12 @@ public:
             }
             expected_ = choice;
         }
-        uniform_ = ctx.input(0).is_uniform();
-        period_ = ctx.input(0).sample_period_s();
-        t0_ = ctx.input(0).start_time_s;
+        clock_ = SampleClock::of(ctx.input(0));
     }
     void process(ProcessContext& ctx) override {
-        const auto time = ctx.in_time(0);
         for (std::size_t i = 0; i < ctx.in(0).size(); ++i) {
-            const double t =
-                uniform_ ? t0_ + static_cast<double>(ctx.in_position(0) + i) * period_ : time[i];
-            const Eigen::Vector3d w(ctx.in(0, 0)[i], ctx.in(0, 1)[i], ctx.in(0, 2)[i]);
-            const Eigen::Vector3d a(ctx.in(1, 0)[i], ctx.in(1, 1)[i], ctx.in(1, 2)[i]);
-            step(t, w * rate_scale_, a);
+            const double t = clock_.at(ctx, i);
+            step(t, sample3(ctx, 0, i) * rate_scale_, sample3(ctx, 1, i));
         }
     }
     void finish(FinishContext& ctx) override;
@@ -149,8 +136,9 @@ private:
     }
 
     double rate_scale_ = 1.0, quiet_accel_ = 0.02, quiet_rate_ = 0.0;
-    double period_ = 0.0, t0_ = 0.0, last_t_ = 0.0, rest_norm_ = 1.0;
-    bool uniform_ = true, started_ = false;
+    double last_t_ = 0.0, rest_norm_ = 1.0;
+    bool started_ = false;
+    SampleClock clock_;
     std::optional<int> expected_;
     std::uint64_t quiet_ = 0;
     std::array<Eigen::Vector3d, 8> up_{};

@@ -17,6 +17,7 @@
 #pragma once
 
 #include "attitude_outputs.hpp"
+#include "imu_inputs.hpp"
 
 #include <Eigen/Geometry>
 
@@ -72,16 +73,7 @@ public:
     }
     void start(StartContext& ctx) override {
         const Parameters& p = ctx.params();
-        const std::string& unit = ctx.input(0).unit;
-        if (unit == "deg/s" || unit.empty())
-            rate_scale_ = std::numbers::pi / 180.0;
-        else if (unit == "rad/s")
-            rate_scale_ = 1.0;
-        else
-            throw ConfigError("the gyro input is in " + unit +
-                                  "; complementary_attitude takes "
-                                  "deg/s or rad/s",
-                              p.block_location(), "convert it with unit_convert");
+        rate_scale_ = radians_per_second(ctx, 0, "complementary_attitude");
         kp_ = p.real("kp");
         ki_ = p.real("ki");
         mag_weight_ = p.real("mag_weight");
@@ -91,9 +83,7 @@ public:
         if (b.size() != 3) p.fail("initial_bias", "needs three values");
         bias_ = Eigen::Vector3d(b[0], b[1], b[2]) * rate_scale_;
         has_mag_ = ctx.input_connected(2);
-        uniform_ = ctx.input(0).is_uniform();
-        period_ = ctx.input(0).sample_period_s();
-        t0_ = ctx.input(0).start_time_s;
+        clock_ = SampleClock::of(ctx.input(0));
         declare_attitude_outputs(ctx, 0, 1, 2);
         for (std::size_t c = 0; c < 3; ++c) {
             ctx.output(3, c) = ctx.input(0, c);
@@ -102,13 +92,12 @@ public:
     }
     void process(ProcessContext& ctx) override {
         const std::size_t n = ctx.in(0).size();
-        const auto time = ctx.in_time(0);
         for (std::size_t i = 0; i < n; ++i) {
-            const double t =
-                uniform_ ? t0_ + static_cast<double>(ctx.in_position(0) + i) * period_ : time[i];
-            const Eigen::Vector3d gyro = read(ctx, 0, i) * rate_scale_;
-            const Eigen::Vector3d accel = read(ctx, 1, i);
-            const Eigen::Vector3d mag = has_mag_ ? read(ctx, 2, i) : Eigen::Vector3d::Constant(NAN);
+            const double t = clock_.at(ctx, i);
+            const Eigen::Vector3d gyro = sample3(ctx, 0, i) * rate_scale_;
+            const Eigen::Vector3d accel = sample3(ctx, 1, i);
+            const Eigen::Vector3d mag =
+                has_mag_ ? sample3(ctx, 2, i) : Eigen::Vector3d::Constant(missing_sample);
             step(t, gyro, accel, mag);
             write_attitude(ctx, 0, 1, 2, i, started_ ? &q_ : nullptr, yaw_, have_yaw_);
             for (int c = 0; c < 3; ++c)
@@ -118,9 +107,6 @@ public:
     }
 
 private:
-    static Eigen::Vector3d read(const ProcessContext& ctx, std::size_t port, std::size_t i) {
-        return {ctx.in(port, 0)[i], ctx.in(port, 1)[i], ctx.in(port, 2)[i]};
-    }
     static bool valid(const Eigen::Vector3d& v) { return v.allFinite() && v.norm() > 0; }
 
     // The first valid accelerometer (and magnetometer) sample sets roll and pitch (and yaw).
@@ -183,9 +169,9 @@ private:
 
     double rate_scale_ = 1.0, kp_ = 1.0, ki_ = 0.05, mag_weight_ = 1.0, gravity_ = 1.0,
            tolerance_ = 0.1;
-    double period_ = 0.0, t0_ = 0.0, last_t_ = 0.0, yaw_ = 0.0;
-    bool has_mag_ = false, uniform_ = true, started_ = false, have_yaw_ = false,
-         have_mag_reference_ = false;
+    double last_t_ = 0.0, yaw_ = 0.0;
+    SampleClock clock_;
+    bool has_mag_ = false, started_ = false, have_yaw_ = false, have_mag_reference_ = false;
     Eigen::Quaterniond q_ = Eigen::Quaterniond::Identity();
     Eigen::Vector3d bias_ = Eigen::Vector3d::Zero(), last_rate_ = Eigen::Vector3d::Zero();
     Eigen::Vector3d mag_reference_ = Eigen::Vector3d::UnitX();

@@ -18,6 +18,8 @@
 
 #include "axis_calibration_file.hpp"
 
+#include "imu_inputs.hpp"
+
 #include <sensorflow/estimation/spill_file.hpp>
 #include <sensorflow/sdk.hpp>
 
@@ -56,21 +58,11 @@ public:
     }
     void start(StartContext& ctx) override {
         const Parameters& p = ctx.params();
-        const std::string& unit = ctx.input(0).unit;
-        if (unit == "deg/s" || unit.empty())
-            rate_scale_ = std::numbers::pi / 180.0;
-        else if (unit == "rad/s")
-            rate_scale_ = 1.0;
-        else
-            throw ConfigError("the gyro input is in " + unit +
-                                  "; gyro_scale_fit takes deg/s or rad/s",
-                              p.block_location(), "convert it with unit_convert");
-        unit_ = unit;
+        rate_scale_ = radians_per_second(ctx, 0, "gyro_scale_fit");
+        unit_ = ctx.input(0).unit;
         quiet_accel_ = p.real("quiet_accel");
         quiet_rate_ = p.real("quiet_rate") * rate_scale_;
-        uniform_ = ctx.input(0).is_uniform();
-        period_ = ctx.input(0).sample_period_s();
-        t0_ = ctx.input(0).start_time_s;
+        clock_ = SampleClock::of(ctx.input(0));
         out_.reset(p.string("path"));
         OutputFile::check_writable(out_.target(), p.where("path"));
         provenance_ = ctx.provenance();
@@ -78,15 +70,12 @@ public:
             spill_ = std::make_unique<estimation::SpillFile>(ctx.scratch_dir(), record_size);
     }
     void process(ProcessContext& ctx) override {
-        const auto time = ctx.in_time(0);
         const std::size_t n = ctx.in(0).size();
         buffer_.clear();
         for (std::size_t i = 0; i < n; ++i) {
-            const double t =
-                uniform_ ? t0_ + static_cast<double>(ctx.in_position(0) + i) * period_ : time[i];
-            Eigen::Vector3d w(ctx.in(0, 0)[i], ctx.in(0, 1)[i], ctx.in(0, 2)[i]);
-            w *= rate_scale_;
-            const Eigen::Vector3d a(ctx.in(1, 0)[i], ctx.in(1, 1)[i], ctx.in(1, 2)[i]);
+            const double t = clock_.at(ctx, i);
+            Eigen::Vector3d w = sample3(ctx, 0, i) * rate_scale_;
+            const Eigen::Vector3d a = sample3(ctx, 1, i);
             const bool a_valid = a.allFinite() && a.norm() > 0;
             if (!w.allFinite()) w = last_rate_;
             if (!have_rest_ && a_valid && w.norm() < quiet_rate_) {
@@ -200,8 +189,9 @@ private:
     }
 
     double rate_scale_ = 1.0, quiet_accel_ = 0.02, quiet_rate_ = 0.0, rest_norm_ = 1.0;
-    double period_ = 0.0, t0_ = 0.0, last_t_ = 0.0;
-    bool uniform_ = true, started_ = false, have_rest_ = false;
+    double last_t_ = 0.0;
+    bool started_ = false, have_rest_ = false;
+    SampleClock clock_;
     std::uint64_t quiet_count_ = 0;
     Eigen::Vector3d last_rate_ = Eigen::Vector3d::Zero();
     std::vector<double> buffer_;

@@ -8,6 +8,7 @@
 #pragma once
 
 #include "attitude_outputs.hpp"
+#include "imu_inputs.hpp"
 #include "mekf_filter.hpp"
 
 #include <cmath>
@@ -67,21 +68,13 @@ inline BlockSpec mekf_spec(BlockSpec spec) {
 struct MekfSetup {
     MekfSettings settings;
     double rate_scale = 1.0;
-    bool has_mag = false, uniform = true;
-    double period = 0.0, t0 = 0.0;
+    bool has_mag = false;
+    SampleClock clock;
 
     static MekfSetup read(StartContext& ctx, const char* type) {
         const Parameters& p = ctx.params();
         MekfSetup m;
-        const std::string& unit = ctx.input(0).unit;
-        if (unit == "deg/s" || unit.empty())
-            m.rate_scale = std::numbers::pi / 180.0;
-        else if (unit == "rad/s")
-            m.rate_scale = 1.0;
-        else
-            throw ConfigError("the gyro input is in " + unit + "; " + type +
-                                  " takes deg/s or rad/s",
-                              p.block_location(), "convert it with unit_convert");
+        m.rate_scale = radians_per_second(ctx, 0, type);
         MekfSettings& s = m.settings;
         s.gyro_density = p.real("gyro_noise_density") * m.rate_scale;
         s.bias_walk = p.real("gyro_bias_walk") * m.rate_scale;
@@ -95,9 +88,7 @@ struct MekfSetup {
         if (b.size() != 3) p.fail("initial_bias", "needs three values");
         s.bias0 = Eigen::Vector3d(b[0], b[1], b[2]) * m.rate_scale;
         m.has_mag = ctx.input_connected(2);
-        m.uniform = ctx.input(0).is_uniform();
-        m.period = ctx.input(0).sample_period_s();
-        m.t0 = ctx.input(0).start_time_s;
+        m.clock = SampleClock::of(ctx.input(0));
         declare_attitude_outputs(ctx, 0, 1, 2);
         for (std::size_t c = 0; c < 3; ++c) {
             ctx.output(3, c) = ctx.input(0, c);
@@ -108,13 +99,10 @@ struct MekfSetup {
         return m;
     }
 
-    double time(const ProcessContext& ctx, std::size_t i) const {
-        return uniform ? t0 + static_cast<double>(ctx.in_position(0) + i) * period
-                       : ctx.in_time(0)[i];
-    }
+    double time(const ProcessContext& ctx, std::size_t i) const { return clock.at(ctx, i); }
     Eigen::Vector3d vector(const ProcessContext& ctx, std::size_t port, std::size_t i) const {
         if (port == 2 && !has_mag) return Eigen::Vector3d::Constant(missing_sample);
-        return {ctx.in(port, 0)[i], ctx.in(port, 1)[i], ctx.in(port, 2)[i]};
+        return sample3(ctx, port, i);
     }
 };
 

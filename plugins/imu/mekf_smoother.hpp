@@ -159,7 +159,7 @@ private:
             write_bias_and_std(ctx, i, started,
                                Eigen::Vector3d(r[6], r[7], r[8]) / setup_.rate_scale,
                                Eigen::Vector3d(r[9], r[10], r[11]) * deg);
-            if (!setup_.uniform)
+            if (!setup_.clock.uniform)
                 for (std::size_t port = 0; port < 5; ++port) ctx.out_time(port)[i] = r[0];
         }
         drained_ += count;

@@ -1,5 +1,5 @@
-// `csv_sink`: writes aligned streams as CSV columns, named after its input ports (and channels). The file
-// appears only when the run completes (written to a temporary, renamed at the end).
+// `csv_sink`: writes aligned streams as CSV columns, named after its input ports (and channels).
+// The file appears only when the run completes (written to a temporary, renamed at the end).
 #pragma once
 
 #include <sensorflow/sdk.hpp>

@@ -14,13 +14,13 @@ enum class Timing {
 };
 
 struct StreamInfo {
-    std::string name;              ///< what the stream is, e.g. "gyro_z"
+    std::string name; ///< what the stream is, e.g. "gyro_z"
     /// The channel's short name within a multichannel stream ("x"); empty for a scalar stream.
     std::string channel;
-    std::string unit;              ///< e.g. "deg/s", "degC"; empty when unknown or dimensionless
-    double sample_rate_hz = 0.0;   ///< exact for uniform streams, nominal for irregular ones
+    std::string unit;            ///< e.g. "deg/s", "degC"; empty when unknown or dimensionless
+    double sample_rate_hz = 0.0; ///< exact for uniform streams, nominal for irregular ones
     Timing timing = Timing::uniform;
-    double start_time_s = 0.0;     ///< time of the first sample
+    double start_time_s = 0.0;           ///< time of the first sample
     std::optional<std::uint64_t> length; ///< number of samples, when the producer knows it
 
     bool is_uniform() const { return timing == Timing::uniform; }
