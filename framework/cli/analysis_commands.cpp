@@ -88,9 +88,8 @@ int run_inspect_command(const InspectOptions& o, const runtime::PluginRegistry& 
     for (const auto& r : result.reports) {
         for (const auto& line : r.lines) std::cout << "  " << line << "\n";
         for (const auto& f : r.figures)
-            std::cout << "  " << f.name << " = "
-                      << detail::format_real(f.value) << (f.unit.empty() ? "" : " " + f.unit)
-                      << "\n";
+            std::cout << "  " << f.name << " = " << detail::format_real(f.value)
+                      << (f.unit.empty() ? "" : " " + f.unit) << "\n";
     }
     return 0;
 }
@@ -118,8 +117,11 @@ int run_response_command(const ResponseOptions& o, runtime::PluginRegistry& regi
     const runtime::PlannedBlock* found = nullptr;
     std::vector<std::string> names;
     for (const auto& b : plan.blocks) {
-        names.push_back(b.name);
-        if (b.name == o.block) found = &b;
+        // A block applied per channel is its instances, alike but for the channel: the first.
+        const bool first_instance = b.lanes > 1 && b.lane == 0 && b.name.starts_with(o.block + "[");
+        if (b.lane == 0)
+            names.push_back(b.lanes > 1 ? b.name.substr(0, b.name.rfind('[')) : b.name);
+        if (b.name == o.block || first_instance) found = &b;
     }
     if (!found)
         throw Error("no block named '" + o.block + "' in " + o.graph + " (" +

@@ -123,6 +123,23 @@ expect 1 "no column 'when'" -- "$sf" inspect "$work/timed.csv" --time-column whe
 expect 0 "^frequency_hz,magnitude" -- "$sf" response "$src/graphs/prefilters/lowpass.toml" lp --freqs 1,2
 expect 1 "has no frequency response" -- "$sf" response "$src/graphs/prefilters/lowpass.toml" summary
 expect 1 "did you mean 'lp'" -- "$sf" response "$src/graphs/prefilters/lowpass.toml" lpp
+# A block applied per channel answers for its instances (alike but for the channel).
+cat >"$work/per_channel.toml" <<GRAPH
+[graph]
+connections = ["src.gyro -> ma -> s"]
+[blocks.src]
+type = "csv_source"
+path = "$src/data/mpu6050/rotate-2x360-ccw-z.csv"
+sample_rate_hz = 100.0
+streams = { gyro = ["gyro_x_dps", "gyro_y_dps", "gyro_z_dps"] }
+[blocks.ma]
+type = "moving_average"
+taps = 5
+[blocks.s]
+type = "stats"
+GRAPH
+expect 0 "^50.0,0.2," -- "$sf" response "$work/per_channel.toml" ma --points 3
+expect 1 "did you mean .ma.?" -- "$sf" response "$work/per_channel.toml" mx
 
 echo "cli: $passes passed, $failures failed"
 [[ $failures -eq 0 ]]
