@@ -63,7 +63,12 @@ void print_plan(const Plan& plan, std::ostream& out) {
                 out << "       in  " << b.input_ports[p].name << " <- " << from.name << "."
                     << from.output_ports[e.from_port].name << "\n";
             }
-            out << "       as " << plan.blocks[i - b.lane].name << " otherwise\n";
+            const PlannedBlock& first = plan.blocks[i - b.lane];
+            for (const auto& [name, value] : b.params.all())
+                for (const auto& [first_name, first_value] : first.params.all())
+                    if (name == first_name && value.to_toml() != first_value.to_toml())
+                        out << "       " << name << " = " << value.to_toml() << "\n";
+            out << "       as " << first.name << " otherwise\n";
             continue;
         }
         for (std::size_t p = 0; p < b.input_edges.size(); ++p) {
