@@ -97,3 +97,38 @@ TEST_CASE("sphere_fit and axis_correction errors") {
         CHECK(d.items().front().where.line == 2);
     }
 }
+
+TEST_CASE(
+    "attitude blocks: a gyro in another unit and a 1-channel accelerometer are located errors") {
+    const std::string source = R"([blocks.src]
+type = "csv_source"
+path = ")" + (source_dir / "data" / "mpu6050" / "rotate-2x360-ccw-z.csv").string() +
+                               R"("
+time_column = "time_s"
+columns = ["accel_z_g"]
+units = ["g"]
+streams = { gyro = ["gyro_x_dps", "gyro_y_dps", "gyro_z_dps"], accel = ["accel_x_g", "accel_y_g", "accel_z_g"] }
+stream_units = { gyro = "g", accel = "g" }
+)";
+    for (const char* type : {"complementary_attitude", "mekf_attitude", "mekf_smoother"}) {
+        CAPTURE(type);
+        const auto d = graph_errors(std::string("[graph]\nconnections = [\"src.gyro -> att.gyro\", "
+                                                "\"src.accel_z_g -> att.accel\", "
+                                                "\"att.euler -> out\"]\n") +
+                                    source + "[blocks.att]\ntype = \"" + type +
+                                    "\"\n[blocks.out]\ntype = \"stats\"\n");
+        REQUIRE(d.size() == 1);
+        CHECK(d.items().front().message.find("'att.accel' takes 3 channels, but "
+                                             "'src.accel_z_g' is a stream of one channel") !=
+              std::string::npos);
+        CHECK(d.items().front().where.line == 2);
+        const auto u = graph_errors(std::string("[graph]\nconnections = [\"src.gyro -> att.gyro\", "
+                                                "\"src.accel -> att.accel\", "
+                                                "\"att.euler -> out\"]\n") +
+                                    source + "[blocks.att]\ntype = \"" + type +
+                                    "\"\n[blocks.out]\ntype = \"stats\"\n");
+        REQUIRE(u.size() == 1);
+        CHECK(u.items().front().message.find("the gyro input is in g") != std::string::npos);
+        CHECK(u.items().front().hint.find("unit_convert") != std::string::npos);
+    }
+}
