@@ -525,26 +525,18 @@ private:
             }
         }
         if (!ok) return std::nullopt;
-        if (instances == 1 && has_channel_placeholder(block.params->params, spec)) {
-            for (const auto& [key, value] : block.params->params.all())
-                if (is_path(spec.find_param(key)) && value.is_string() &&
-                    value.as_string().find(channel_placeholder) != std::string::npos)
-                    out_.error(value.where(),
-                               "'" + name + "." + key + "' names {channel}, but '" + name +
-                                   "' is not applied per channel (its inputs carry one channel)",
-                               "write the file's own name, or feed the block a multichannel "
-                               "stream");
-            return std::nullopt;
-        }
+        bool placeholder = false; // {channel} is for blocks applied per channel only
+        for (const auto& [key, value] : block.params->params.all())
+            if (instances == 1 && is_path(spec.find_param(key)) && value.is_string() &&
+                value.as_string().find(channel_placeholder) != std::string::npos) {
+                out_.error(value.where(),
+                           "'" + name + "." + key + "' names {channel}, but '" + name +
+                               "' is not applied per channel (its inputs carry one channel)",
+                           "write the file's own name, or feed the block a multichannel stream");
+                placeholder = true;
+            }
+        if (placeholder) return std::nullopt;
         return instances;
-    }
-
-    static bool has_channel_placeholder(const Parameters& params, const BlockSpec& spec) {
-        for (const auto& [key, value] : params.all())
-            if (is_path(spec.find_param(key)) && value.is_string() &&
-                value.as_string().find(channel_placeholder) != std::string::npos)
-                return true;
-        return false;
     }
 
     // One instance's parameters: its channel put into file paths (an output file without
