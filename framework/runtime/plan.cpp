@@ -454,9 +454,7 @@ public:
         result.streams.assign(block.outputs.size(), {});
         result.channels.assign(block.outputs.size(), {});
         for (std::size_t lane = 0; lane < *instances; ++lane)
-            if (!start_instance(block, feed, channels, *instances > 1 ? &labels[lane] : nullptr,
-                                lane, result))
-                return;
+            if (!start_instance(block, feed, channels, labels, lane, result)) return;
         result.usable = true;
     }
 
@@ -471,14 +469,6 @@ private:
     };
 
     const Started& upstream(const PlannedEdge* e) const { return started_[e->from_block]; }
-
-    static std::size_t started_lanes(const std::vector<const PlannedEdge*>& feed,
-                                     const std::vector<std::size_t>& channels) {
-        std::size_t lanes = 1;
-        for (std::size_t p = 0; p < feed.size(); ++p)
-            if (feed[p]) lanes = std::max(lanes, channels[p]);
-        return lanes;
-    }
 
     std::string stream_name(const ChannelRef& ref) const {
         const PlannedBlock& b = plan_.blocks[ref.block];
@@ -734,9 +724,12 @@ private:
         return out;
     }
 
+    // Instance `lane` of a block applied per channel (labels: its instances' channels), or the
+    // block's only instance (labels empty).
     bool start_instance(const Candidate& block, const std::vector<const PlannedEdge*>& feed,
-                        const std::vector<std::size_t>& channels, const std::string* lane_channel,
-                        std::size_t lane, Started& result) {
+                        const std::vector<std::size_t>& channels,
+                        const std::vector<std::string>& labels, std::size_t lane, Started& result) {
+        const std::string* lane_channel = labels.empty() ? nullptr : &labels[lane];
         const BlockSpec& spec = block.registered->spec;
         std::optional<Parameters> params =
             lane_channel ? instance_parameters(block, *lane_channel) : block.params->params;
@@ -806,7 +799,7 @@ private:
         PlannedBlock& b = plan_.blocks.emplace_back();
         b.name = name;
         b.lane = lane;
-        b.lanes = lane_channel ? started_lanes(feed, channels) : 1;
+        b.lanes = std::max<std::size_t>(labels.size(), 1);
         b.registered = block.registered;
         b.where = block.entry->where;
         b.params = std::move(*params);
