@@ -16,6 +16,7 @@
 // gyroscope's alone.
 #pragma once
 
+#include "attitude_geometry.hpp"
 #include "attitude_outputs.hpp"
 #include "imu_inputs.hpp"
 
@@ -107,29 +108,20 @@ public:
     }
 
 private:
-    static bool valid(const Eigen::Vector3d& v) { return v.allFinite() && v.norm() > 0; }
-
     // The first valid accelerometer (and magnetometer) sample sets roll and pitch (and yaw).
     void initialize(const Eigen::Vector3d& accel, const Eigen::Vector3d& mag) {
-        const Eigen::Vector3d up = accel.normalized();
-        q_ = Eigen::Quaterniond::FromTwoVectors(up, Eigen::Vector3d::UnitZ());
-        if (valid(mag)) {
-            const Eigen::Vector3d h = q_ * mag; // in the level frame
-            const double heading = std::atan2(h.y(), h.x());
-            q_ = Eigen::Quaterniond(Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ())) * q_;
-            mag_reference_ = q_ * mag.normalized();
-            mag_reference_ = Eigen::Vector3d(std::hypot(mag_reference_.x(), mag_reference_.y()), 0,
-                                             mag_reference_.z());
+        q_ = initial_attitude(accel, mag);
+        if (valid_vector(mag)) {
+            mag_reference_ = field_reference(q_, mag);
             have_mag_reference_ = true;
         }
-        q_.normalize();
         started_ = true;
     }
 
     void step(double t, const Eigen::Vector3d& gyro, const Eigen::Vector3d& accel,
               const Eigen::Vector3d& mag) {
         if (!started_) {
-            if (valid(accel) && (!has_mag_ || valid(mag))) initialize(accel, mag);
+            if (valid_vector(accel) && (!has_mag_ || valid_vector(mag))) initialize(accel, mag);
             last_t_ = t;
             if (gyro.allFinite()) last_rate_ = gyro;
             return;
@@ -142,16 +134,14 @@ private:
         const Eigen::Vector3d rate = (previous + last_rate_) / 2;
         Eigen::Vector3d error = Eigen::Vector3d::Zero();
         const Eigen::Matrix3d to_body = q_.conjugate().toRotationMatrix();
-        if (valid(accel)) {
-            const double deviation = std::abs(accel.norm() / gravity_ - 1.0);
-            const double weight = std::max(0.0, 1.0 - deviation / tolerance_);
+        if (valid_vector(accel)) {
+            const double weight = accel_weight(accel, gravity_, tolerance_);
             if (weight > 0)
                 error += weight * accel.normalized().cross(to_body * Eigen::Vector3d::UnitZ());
         }
-        if (has_mag_ && valid(mag)) {
+        if (has_mag_ && valid_vector(mag)) {
             if (!have_mag_reference_) {
-                const Eigen::Vector3d h = q_ * mag.normalized();
-                mag_reference_ = Eigen::Vector3d(std::hypot(h.x(), h.y()), 0, h.z());
+                mag_reference_ = field_reference(q_, mag);
                 have_mag_reference_ = true;
             }
             // Only the heading: the error's part about the estimated up, so that a magnetometer

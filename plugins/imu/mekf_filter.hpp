@@ -4,6 +4,8 @@
 // predicted() holds the prediction of that step (before its updates) for a smoother.
 #pragma once
 
+#include "attitude_geometry.hpp"
+
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
 
@@ -44,7 +46,7 @@ public:
     void step(double t, const Eigen::Vector3d& gyro, const Eigen::Vector3d& accel,
               const Eigen::Vector3d& mag) {
         if (!started_) {
-            if (valid(accel) && (!has_mag_ || valid(mag))) initialize(accel, mag);
+            if (valid_vector(accel) && (!has_mag_ || valid_vector(mag))) initialize(accel, mag);
             last_t_ = t;
             if (gyro.allFinite()) last_rate_ = gyro;
             predicted_ = {q_, bias_, p_, Matrix6::Identity()};
@@ -55,20 +57,18 @@ public:
         if (gyro.allFinite()) last_rate_ = gyro;
         predict(std::max(0.0, t - last_t_), (previous + last_rate_) / 2);
         last_t_ = t;
-        if (valid(accel)) {
-            const double deviation = std::abs(accel.norm() / s_.gravity - 1.0);
-            const double weight = 1.0 - deviation / s_.tolerance;
+        if (valid_vector(accel)) {
+            const double weight = accel_weight(accel, s_.gravity, s_.tolerance);
             if (weight > 0)
                 update(accel.normalized(), Eigen::Vector3d::UnitZ(),
                        s_.accel_noise * s_.accel_noise / weight);
         }
-        if (has_mag_ && valid(mag)) {
+        if (has_mag_ && valid_vector(mag)) {
             if (!have_mag_reference_) {
-                const Eigen::Vector3d level = q_ * mag.normalized();
-                mag_reference_ = Eigen::Vector3d(std::hypot(level.x(), level.y()), 0, level.z());
+                mag_reference_ = field_reference(q_, mag);
                 have_mag_reference_ = true;
             }
-            update(mag.normalized(), mag_reference_.normalized(), s_.mag_noise * s_.mag_noise);
+            update(mag.normalized(), mag_reference_, s_.mag_noise * s_.mag_noise);
         }
     }
 
@@ -93,25 +93,17 @@ public:
 private:
     using Matrix36 = Eigen::Matrix<double, 3, 6>;
 
-    static bool valid(const Eigen::Vector3d& v) { return v.allFinite() && v.norm() > 0; }
-
     void initialize(const Eigen::Vector3d& accel, const Eigen::Vector3d& mag) {
-        q_ = Eigen::Quaterniond::FromTwoVectors(accel.normalized(), Eigen::Vector3d::UnitZ());
+        q_ = initial_attitude(accel, mag);
         // Without a magnetometer the heading is the first sample's by definition (yaw relative
         // to the start), known exactly; an unknown heading would let the tilt updates move it
         // through the large, uncorrected cross-covariances.
         double yaw_std = 1e-6;
-        if (valid(mag)) {
-            const Eigen::Vector3d h = q_ * mag;
-            q_ = Eigen::Quaterniond(
-                     Eigen::AngleAxisd(std::atan2(h.y(), h.x()), Eigen::Vector3d::UnitZ())) *
-                 q_;
-            const Eigen::Vector3d level = q_ * mag.normalized();
-            mag_reference_ = Eigen::Vector3d(std::hypot(level.x(), level.y()), 0, level.z());
+        if (valid_vector(mag)) {
+            mag_reference_ = field_reference(q_, mag);
             have_mag_reference_ = true;
             yaw_std = s_.attitude_std0;
         }
-        q_.normalize();
         // The attitude error's covariance: tilt from the accelerometer, yaw as above (about the
         // level frame's z, expressed in the body).
         const Eigen::Matrix3d to_body = q_.conjugate().toRotationMatrix();

@@ -167,3 +167,57 @@ quiet_rate = 1.0
         CHECK(std::abs(s - truth[i]) < 10 * e);
     }
 }
+
+TEST_CASE("with a magnetometer the heading holds: a tumble with a gyro bias on every axis") {
+    const fs::path out = temp_folder();
+    const GraphOutcome o = run_graph(R"([graph]
+connections = ["sim.gyro -> ekf.gyro", "sim.accel -> ekf.accel", "sim.mag -> ekf.mag",
+  "sim.gyro -> comp.gyro", "sim.accel -> comp.accel", "sim.mag -> comp.mag",
+  "sim.gyro -> blind.gyro", "sim.accel -> blind.accel",
+  "sim.true_quaternion -> out.truth", "ekf.quaternion -> out.ekf", "comp.quaternion -> out.comp",
+  "blind.quaternion -> out.blind"]
+[blocks.sim]
+type = "imu_simulator"
+trajectory = "tumble"
+duration_s = 300.0
+seed = 9
+gyro_bias_dps = [0.5, -0.3, 0.4]
+[blocks.ekf]
+type = "mekf_attitude"
+gyro_noise_density = 0.01
+accel_noise = 0.003
+mag_noise = 0.005
+[blocks.comp]
+type = "complementary_attitude"
+[blocks.blind]
+type = "mekf_attitude"
+gyro_noise_density = 0.01
+accel_noise = 0.003
+[blocks.out]
+type = "csv_sink"
+path = "att.csv"
+columns = ["truth", "ekf", "comp", "blind"]
+)",
+                                     {}, 0, false, out);
+    REQUIRE_MESSAGE((o.valid && o.error.empty()), (o.error + o.diagnostics.format()));
+    // time, truth w x y z, ekf w x y z, comp w x y z, blind w x y z; the last minute
+    const auto rows = read_csv_numbers(out / "att.csv");
+    double ekf = 0, comp = 0, blind = 0;
+    std::size_t n = 0;
+    for (const auto& r : rows) {
+        if (r[0] < 240) continue;
+        ekf = std::max(ekf, angle_between(r, 1, 5));
+        comp = std::max(comp, angle_between(r, 1, 9));
+        blind = std::max(blind, angle_between(r, 1, 13));
+        ++n;
+    }
+    MESSAGE("largest attitude error in the last minute: EKF with magnetometer "
+            << ekf
+            << " deg, "
+               "complementary "
+            << comp << ", EKF without " << blind);
+    CHECK(n > 5000);
+    CHECK(ekf < 0.5);
+    CHECK(comp < 3.0);
+    CHECK(ekf < blind);
+}
