@@ -24,7 +24,7 @@ GraphOutcome run_ok(const std::string& graph, const fs::path& out,
 
 struct TiltAgreement {
     std::size_t quiet = 0;
-    double filter_rms = 0, gyro_only_rms = 0, ekf_rms = 0;
+    double filter_rms = 0, gyro_only_rms = 0, ekf_rms = 0, smoother_rms = 0;
 };
 
 // The attitude's "up" (R^T e_z from roll and pitch) against the accelerometer's direction at the
@@ -33,7 +33,7 @@ TiltAgreement tilt_agreement(const fs::path& csv) {
     const auto rows = read_csv_numbers(csv);
     REQUIRE(rows.size() > 3000);
     // time, filter roll pitch yaw, gyro_only roll pitch yaw, accel x y z, rate x y z,
-    // ekf roll pitch yaw, ekf_std x y z
+    // ekf roll pitch yaw, ekf_std x y z, smoothed roll pitch yaw
     const double rest = std::hypot(rows[0][7], rows[0][8], rows[0][9]);
     constexpr double rad = std::numbers::pi / 180.0;
     auto angle_to_accel = [&](const std::vector<double>& r, std::size_t first) {
@@ -52,8 +52,10 @@ TiltAgreement tilt_agreement(const fs::path& csv) {
         t.filter_rms += std::pow(angle_to_accel(r, 1), 2);
         t.gyro_only_rms += std::pow(angle_to_accel(r, 4), 2);
         t.ekf_rms += std::pow(angle_to_accel(r, 13), 2);
+        t.smoother_rms += std::pow(angle_to_accel(r, 19), 2);
     }
     t.ekf_rms = std::sqrt(t.ekf_rms / static_cast<double>(t.quiet));
+    t.smoother_rms = std::sqrt(t.smoother_rms / static_cast<double>(t.quiet));
     t.filter_rms = std::sqrt(t.filter_rms / static_cast<double>(t.quiet));
     t.gyro_only_rms = std::sqrt(t.gyro_only_rms / static_cast<double>(t.quiet));
     return t;
@@ -88,12 +90,13 @@ TEST_CASE("attitude.toml: the filter agrees with gravity better than the gyro al
             reference = text;
             const TiltAgreement t = tilt_agreement(out / "attitude.csv");
             MESSAGE("quiet instants " << t.quiet << ": complementary " << t.filter_rms
-                                      << " deg RMS, EKF " << t.ekf_rms << ", gyro alone "
-                                      << t.gyro_only_rms);
+                                      << " deg RMS, EKF " << t.ekf_rms << ", smoother "
+                                      << t.smoother_rms << ", gyro alone " << t.gyro_only_rms);
             CHECK(t.quiet > 800);
             CHECK(t.gyro_only_rms < 2.5); // 2.30 deg: the offsets removed, the signs that fit
             CHECK(t.filter_rms < t.gyro_only_rms); // 1.83 deg
             CHECK(t.ekf_rms < t.filter_rms);       // 1.73 deg
+            CHECK(t.smoother_rms < t.ekf_rms);     // 1.71 deg
         } else {
             CHECK(text == reference);
         }
