@@ -43,13 +43,20 @@ void check_unique_names(const std::vector<Candidate>& candidates, Diagnostics& o
         const BlockSpec& spec = c.registered->spec;
         for (const auto& [ports, param] : {std::pair(&c.inputs, &spec.input_ports_param),
                                            std::pair(&c.outputs, &spec.output_ports_param)}) {
+            // Output ports may come from two parameters (csv_source's columns and streams).
+            std::string named_by = *param;
+            if (ports == &c.outputs && !spec.output_groups_param.empty() &&
+                params.has(spec.output_groups_param))
+                named_by = named_by.empty() ? spec.output_groups_param
+                                            : named_by + " and " + spec.output_groups_param;
+            const std::string& where = param->empty() ? spec.output_groups_param : *param;
             std::map<std::string, std::size_t> seen;
             for (const PortSpec& p : *ports)
                 if (++seen[p.name] == 2)
-                    out.error(params.where(*param),
+                    out.error(params.where(where),
                               "'" + c.entry->name + "': the port '" + p.name +
-                                  "' is named twice in " + *param,
-                              "give every entry of " + *param + " its own name");
+                                  "' is named twice in " + named_by,
+                              "give every entry of " + named_by + " its own name");
         }
         for (const ParamSpec& p : spec.params) {
             if (p.type != ParamType::output_path || !params.has(p.name)) continue;

@@ -347,3 +347,22 @@ type = "stats"
         CHECK(figure(corrected.result, block, "std") == doctest::Approx(0.05).epsilon(0.05));
     }
 }
+
+TEST_CASE("a stream named like a column is a located error naming both parameters") {
+    const auto d = graph_errors(R"([graph]
+connections = ["src.gyro -> s"]
+[blocks.src]
+type = "csv_source"
+path = ")" + rotation_recording.string() +
+                                R"("
+sample_rate_hz = 100.0
+columns = ["gyro"]
+streams = { gyro = ["gyro_x_dps", "gyro_y_dps"] }
+[blocks.s]
+type = "stats"
+)");
+    REQUIRE(d.size() == 1);
+    CHECK(d.items().front().message.find("the port 'gyro' is named twice in columns and streams") !=
+          std::string::npos);
+    CHECK(d.items().front().where.line == 7);
+}
