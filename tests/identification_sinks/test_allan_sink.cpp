@@ -364,3 +364,25 @@ TEST_CASE("allan: bad input is a clear error and writes nothing") {
         CHECK_FALSE(std::filesystem::exists(dir / "m.toml"));
     }
 }
+
+TEST_CASE("allan: with the length known, the grid reaches the largest cluster size the library's "
+          "does (the last octave was missing)") {
+    for (const std::string grid : {"octave", "per_decade"}) {
+        CAPTURE(grid);
+        const auto dir = temp_folder();
+        const auto o = run_graph(
+            allan_graph("type = \"model_source\"\nsamples = 1000\nsample_rate_hz = 1.0\nseed = "
+                        "3\nmodel = { noise = [ { type = \"random_walk\", q = 1.0 } ] }",
+                        "fit = false\ngrid = \"" + grid + "\""),
+            {}, 0, false, dir);
+        REQUIRE_MESSAGE((o.valid && o.error.empty()), (o.error + o.diagnostics.format()));
+        id::AllanOptions options;
+        options.grid = grid == "octave" ? id::ClusterGrid::octave : id::ClusterGrid::per_decade;
+        const std::vector<std::size_t> want = id::cluster_sizes(1000, options);
+        std::vector<std::size_t> got;
+        for (const auto& row : read_csv_numbers(dir / "curve.csv"))
+            got.push_back(static_cast<std::size_t>(row[1]));
+        CHECK(got == want);
+        CHECK(got.back() == (grid == "octave" ? 128u : 200u));
+    }
+}

@@ -203,8 +203,7 @@ public:
             AllanOptions o;
             o.grid = p.string("grid") == "octave" ? ClusterGrid::octave : ClusterGrid::per_decade;
             o.points_per_decade = static_cast<unsigned>(p.integer("points_per_decade"));
-            o.min_disjoint_clusters = 1;
-            sizes = cluster_sizes(m_max, o); // every grid size <= m_max
+            sizes = cluster_size_grid(m_max, o);
         }
         if (ctx.dry_run()) return;
         allan_.emplace(sizes, modified_, hadamard_);

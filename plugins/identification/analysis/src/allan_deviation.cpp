@@ -188,7 +188,14 @@ std::vector<std::size_t> cluster_sizes(std::size_t sample_count, const AllanOpti
         return sizes;
     }
     const std::size_t min_clusters = std::max(spans, options.min_disjoint_clusters);
-    const std::size_t largest = std::max<std::size_t>(1, sample_count / min_clusters);
+    return cluster_size_grid(std::max<std::size_t>(1, sample_count / min_clusters), options);
+}
+
+std::vector<std::size_t> cluster_size_grid(std::size_t largest, const AllanOptions& options) {
+    std::vector<std::size_t> sizes;
+    if (options.grid == ClusterGrid::explicit_sizes) {
+        throw ConfigError("cluster_size_grid: an explicit grid has no generated sizes");
+    }
     if (options.grid == ClusterGrid::octave) {
         for (std::size_t m = 1; m <= largest; m *= 2) sizes.push_back(m);
         return sizes;

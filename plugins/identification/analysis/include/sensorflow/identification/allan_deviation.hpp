@@ -73,6 +73,9 @@ std::size_t clusters_per_term(AllanKind kind);
 /// record is too short for even m = 1 (or for a requested explicit size).
 std::vector<std::size_t> cluster_sizes(std::size_t sample_count, const AllanOptions& options);
 
+/// The octave or per-decade grid's cluster sizes from 1 up to `largest` inclusive, ascending.
+std::vector<std::size_t> cluster_size_grid(std::size_t largest, const AllanOptions& options);
+
 /// Local log-log slope of a variance curve at each point: least-squares line through the point
 /// and up to two neighbours on each side (a single pair of noisy end points easily fakes -2).
 std::vector<double> local_slopes(const std::vector<AllanPoint>& points);
