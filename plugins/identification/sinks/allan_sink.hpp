@@ -252,26 +252,6 @@ private:
     std::optional<OutputFile> model_file_;
 };
 
-namespace detail_allan {
-
-inline std::vector<PowerLawNoise> plausible_noises(PowerLawNoise noise) {
-    using P = PowerLawNoise;
-    switch (noise) {
-    case P::white_phase:
-    case P::flicker_phase:
-        return {P::white_phase, P::flicker_phase, P::white_frequency};
-    case P::white_frequency:
-        return {P::flicker_phase, P::white_frequency, P::flicker_frequency};
-    case P::flicker_frequency:
-        return {P::white_frequency, P::flicker_frequency, P::random_walk_frequency};
-    case P::random_walk_frequency:
-        return {P::flicker_frequency, P::random_walk_frequency};
-    }
-    return {noise};
-}
-
-} // namespace detail_allan
-
 inline AllanCurve AllanSink::make_curve(AllanKind kind) const {
     const std::uint64_t n = allan_->count();
     const std::size_t spans = clusters_per_term(kind);
@@ -305,22 +285,7 @@ inline AllanCurve AllanSink::make_curve(AllanKind kind) const {
         pt.deviation = std::sqrt(pt.variance);
         curve.points.push_back(pt);
     }
-    const auto slopes = local_slopes(curve.points);
-    for (std::size_t k = 0; k < curve.points.size(); ++k) {
-        AllanPoint& pt = curve.points[k];
-        pt.noise = std::isfinite(slopes[k]) ? noise_from_allan_variance_slope(slopes[k])
-                                            : PowerLawNoise::white_frequency;
-        if (kind != AllanKind::overlapping) {
-            pt.edf = disjoint_terms_edf(curve.sample_count, pt.m);
-        } else {
-            pt.edf = std::numeric_limits<double>::infinity();
-            for (PowerLawNoise noise : detail_allan::plausible_noises(pt.noise))
-                pt.edf = std::min(pt.edf, overlapping_allan_edf(noise, curve.sample_count, pt.m));
-        }
-        const auto interval = chi_square_variance_interval(pt.variance, pt.edf, confidence_);
-        pt.deviation_low = std::sqrt(interval.low);
-        pt.deviation_high = std::sqrt(interval.high);
-    }
+    assign_intervals(curve);
     return curve;
 }
 

@@ -241,34 +241,39 @@ AllanCurve allan_deviation(std::span<const double> rate, double sample_rate_hz,
         curve.points.push_back(point);
     }
 
+    assign_intervals(curve, options.noise);
+    return curve;
+}
+
+void assign_intervals(AllanCurve& curve, std::optional<PowerLawNoise> noise) {
     const auto slopes = local_slopes(curve.points);
     for (std::size_t k = 0; k < curve.points.size(); ++k) {
         AllanPoint& point = curve.points[k];
-        if (options.kind != AllanKind::overlapping) {
-            point.noise = options.noise.value_or(std::isfinite(slopes[k])
-                                                     ? noise_from_allan_variance_slope(slopes[k])
-                                                     : PowerLawNoise::white_frequency);
-            point.edf = disjoint_terms_edf(rate.size(), point.m);
-        } else if (options.noise) {
-            point.noise = *options.noise;
-            point.edf = overlapping_allan_edf(point.noise, rate.size(), point.m);
+        const PowerLawNoise read_off = std::isfinite(slopes[k])
+                                           ? noise_from_allan_variance_slope(slopes[k])
+                                           : PowerLawNoise::white_frequency;
+        if (curve.kind != AllanKind::overlapping) {
+            point.noise = noise.value_or(read_off);
+            point.edf = disjoint_terms_edf(curve.sample_count, point.m);
+        } else if (noise) {
+            point.noise = *noise;
+            point.edf = overlapping_allan_edf(point.noise, curve.sample_count, point.m);
         } else {
             // A slope read off a noisy curve may name the wrong neighbour, and the EDFs differ
             // by orders of magnitude at long tau (white phase noise keeps ~n/2): take the
             // smallest EDF among the plausible types, i.e. the widest interval.
-            point.noise = std::isfinite(slopes[k]) ? noise_from_allan_variance_slope(slopes[k])
-                                                   : PowerLawNoise::white_frequency;
+            point.noise = read_off;
             point.edf = std::numeric_limits<double>::infinity();
-            for (PowerLawNoise noise : plausible_noises(point.noise)) {
-                point.edf = std::min(point.edf, overlapping_allan_edf(noise, rate.size(), point.m));
+            for (PowerLawNoise plausible : plausible_noises(point.noise)) {
+                point.edf = std::min(point.edf,
+                                     overlapping_allan_edf(plausible, curve.sample_count, point.m));
             }
         }
         const auto interval =
-            chi_square_variance_interval(point.variance, point.edf, options.confidence);
+            chi_square_variance_interval(point.variance, point.edf, curve.confidence);
         point.deviation_low = std::sqrt(interval.low);
         point.deviation_high = std::sqrt(interval.high);
     }
-    return curve;
 }
 
 std::vector<double> local_slopes(const std::vector<AllanPoint>& points) {

@@ -80,6 +80,12 @@ std::vector<std::size_t> cluster_size_grid(std::size_t largest, const AllanOptio
 /// and up to two neighbours on each side (a single pair of noisy end points easily fakes -2).
 std::vector<double> local_slopes(const std::vector<AllanPoint>& points);
 
+/// Sets each point's noise type, EDF and confidence interval (at curve.confidence, from
+/// curve.sample_count): `noise` for every point when given; otherwise read off the local slope,
+/// and for overlapping Allan the smallest EDF of that type and its neighbours on the slope scale
+/// (conservative: a misread slope cannot claim a huge EDF).
+void assign_intervals(AllanCurve& curve, std::optional<PowerLawNoise> noise = std::nullopt);
+
 /// The deviation curve of `rate` sampled at `sample_rate_hz`. Throws DataError for NaN samples
 /// (naming the first), constant or too-short records; ConfigError for bad options.
 AllanCurve allan_deviation(std::span<const double> rate, double sample_rate_hz,
