@@ -4,9 +4,9 @@
 // model_source), and bad input.
 #include "../runtime/graph_test_support.hpp"
 #include "linear_trend.hpp"
-#include "streaming_allan.hpp"
 
 #include <sensorflow/identification/allan_deviation.hpp>
+#include <sensorflow/identification/streaming_allan.hpp>
 
 #include <doctest/doctest.h>
 #include <toml++/toml.h>

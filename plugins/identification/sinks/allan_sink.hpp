@@ -16,11 +16,11 @@
 
 #include "linear_trend.hpp"
 #include "model_fragment.hpp"
-#include "streaming_allan.hpp"
 
 #include <sensorflow/identification/allan_deviation.hpp>
 #include <sensorflow/identification/allan_noise_fit.hpp>
 #include <sensorflow/identification/equivalent_dof.hpp>
+#include <sensorflow/identification/streaming_allan.hpp>
 #include <sensorflow/sdk.hpp>
 
 #include <algorithm>
@@ -257,36 +257,7 @@ inline AllanCurve AllanSink::make_curve(AllanKind kind) const {
     const std::size_t spans = clusters_per_term(kind);
     const std::size_t largest =
         explicit_ ? n / spans : std::max<std::size_t>(1, n / std::max(spans, min_clusters_));
-    // With gaps, the confidence intervals take the complete samples as the record length.
-    AllanCurve curve{kind, rate_, static_cast<std::size_t>(n - allan_->missing()), confidence_, {}};
-    for (std::size_t s = 0; s < allan_->sizes().size(); ++s) {
-        const std::size_t m = allan_->sizes()[s];
-        if (m > largest || m * spans > n) break;
-        const auto& sums = allan_->sums(s);
-        AllanPoint pt;
-        pt.m = m;
-        pt.tau_s = static_cast<double>(m) / rate_;
-        const double mm = static_cast<double>(m);
-        switch (kind) {
-        case AllanKind::overlapping:
-            pt.terms = sums.overlapping_terms;
-            pt.variance = sums.overlapping / (2.0 * mm * mm * static_cast<double>(pt.terms));
-            break;
-        case AllanKind::modified:
-            pt.terms = sums.modified_terms;
-            pt.variance = sums.modified / (2.0 * mm * mm * mm * mm * static_cast<double>(pt.terms));
-            break;
-        case AllanKind::hadamard:
-            pt.terms = sums.hadamard_terms;
-            pt.variance = sums.hadamard / (6.0 * mm * mm * static_cast<double>(pt.terms));
-            break;
-        }
-        if (pt.terms == 0) continue; // every cluster of this size touches a gap
-        pt.deviation = std::sqrt(pt.variance);
-        curve.points.push_back(pt);
-    }
-    assign_intervals(curve);
-    return curve;
+    return curve_from_sums(*allan_, kind, rate_, confidence_, largest);
 }
 
 inline void AllanSink::finish(FinishContext& ctx) {

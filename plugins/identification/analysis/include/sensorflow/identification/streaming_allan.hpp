@@ -21,6 +21,9 @@
 // size at a time, so each inner loop streams through three or four ring regions.
 #pragma once
 
+#include "sensorflow/identification/allan_deviation.hpp"
+
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -238,5 +241,44 @@ private:
     double origin_ = 0.0;
     bool have_origin_ = false;
 };
+
+/// The curve of `kind` from the accumulated sums: every size m with m <= largest and whose
+/// clusters fit the record (sizes whose every cluster touches a gap are left out), with the
+/// intervals of assign_intervals. With gaps, the complete samples count as the record length.
+inline AllanCurve curve_from_sums(const StreamingAllan& allan, AllanKind kind,
+                                  double sample_rate_hz, double confidence, std::size_t largest) {
+    const std::uint64_t n = allan.count();
+    const std::size_t spans = clusters_per_term(kind);
+    AllanCurve curve{
+        kind, sample_rate_hz, static_cast<std::size_t>(n - allan.missing()), confidence, {}};
+    for (std::size_t s = 0; s < allan.sizes().size(); ++s) {
+        const std::size_t m = allan.sizes()[s];
+        if (m > largest || m * spans > n) break;
+        const StreamingAllan::Sums& sums = allan.sums(s);
+        AllanPoint pt;
+        pt.m = m;
+        pt.tau_s = static_cast<double>(m) / sample_rate_hz;
+        const double mm = static_cast<double>(m);
+        switch (kind) {
+        case AllanKind::overlapping:
+            pt.terms = sums.overlapping_terms;
+            pt.variance = sums.overlapping / (2.0 * mm * mm * static_cast<double>(pt.terms));
+            break;
+        case AllanKind::modified:
+            pt.terms = sums.modified_terms;
+            pt.variance = sums.modified / (2.0 * mm * mm * mm * mm * static_cast<double>(pt.terms));
+            break;
+        case AllanKind::hadamard:
+            pt.terms = sums.hadamard_terms;
+            pt.variance = sums.hadamard / (6.0 * mm * mm * static_cast<double>(pt.terms));
+            break;
+        }
+        if (pt.terms == 0) continue;
+        pt.deviation = std::sqrt(pt.variance);
+        curve.points.push_back(pt);
+    }
+    assign_intervals(curve);
+    return curve;
+}
 
 } // namespace sensorflow::identification
