@@ -8,6 +8,7 @@ add_library(sensorflow_identification_analysis STATIC
   src/nnls.cpp
   src/allan_noise_model.cpp
   src/allan_noise_fit.cpp
+  src/allan_noise_bootstrap.cpp
   src/autocorrelation.cpp
   src/ar_estimation.cpp
   src/stationarity_transform.cpp
@@ -19,5 +20,6 @@ add_library(sensorflow_identification_analysis STATIC
 add_library(sensorflow::identification_analysis ALIAS sensorflow_identification_analysis)
 target_include_directories(sensorflow_identification_analysis PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(sensorflow_identification_analysis PUBLIC sensorflow::sdk)
+find_package(Threads REQUIRED) # the fit's bootstrap draws its replicas on every core
+target_link_libraries(sensorflow_identification_analysis PUBLIC sensorflow::sdk Threads::Threads)
 sensorflow_strict_warnings(sensorflow_identification_analysis)

@@ -18,6 +18,7 @@
 #include "model_fragment.hpp"
 
 #include <sensorflow/identification/allan_deviation.hpp>
+#include <sensorflow/identification/allan_noise_bootstrap.hpp>
 #include <sensorflow/identification/allan_noise_fit.hpp>
 #include <sensorflow/identification/equivalent_dof.hpp>
 #include <sensorflow/identification/streaming_allan.hpp>
@@ -113,7 +114,16 @@ public:
                                                       "bias_instability", "rate_random_walk",
                                                       "rate_ramp"})))
             .param(ParamSpec::boolean("gauss_markov", "also fit a first-order Gauss-Markov hump")
-                       .default_to(false));
+                       .default_to(false))
+            .param(ParamSpec::integer("bootstrap",
+                                      "records drawn from the fitted model and fitted again for "
+                                      "the terms' standard errors (parametric bootstrap; 0: "
+                                      "none). Each costs about what the curve did")
+                       .default_to(40)
+                       .at_least(0))
+            .param(ParamSpec::integer("bootstrap_seed", "seed of the first bootstrap record")
+                       .default_to(1)
+                       .at_least(0));
     }
 
     void start(StartContext& ctx) override {
@@ -165,6 +175,12 @@ public:
                                   "rate_random_walk, rate_ramp (and gauss_markov = true)");
         }
         fit_options_.gauss_markov = p.boolean("gauss_markov");
+        bootstrap_.replicas = static_cast<std::size_t>(p.integer("bootstrap"));
+        bootstrap_.seed = static_cast<std::uint64_t>(p.integer("bootstrap_seed"));
+        if (bootstrap_.replicas == 1)
+            p.fail("bootstrap", "one record has no spread",
+                   "use 0 (none) or at least 2 (40: "
+                   "standard errors to about 11 %)");
         fit_options_.rate_unit = unit_;
 
         // Candidate cluster sizes, up to m_max.
@@ -244,6 +260,7 @@ private:
     bool modified_ = false, hadamard_ = false, fit_ = true, explicit_ = false;
     std::string unit_, stream_, name_, provenance_, target_block_, target_param_;
     NoiseFitOptions fit_options_;
+    BootstrapOptions bootstrap_;
     std::optional<StreamingAllan> allan_;
     LinearTrend trend_; // the rate ramp's sign
     double min_ = std::numeric_limits<double>::infinity(),
@@ -290,6 +307,7 @@ inline void AllanSink::finish(FinishContext& ctx) {
                                   " s came out " + real_text(pt.variance) + "; nothing written");
 
     std::optional<NoiseFitResult> fit;
+    std::optional<NoiseFitBootstrap> uncertainty;
     if (fit_) {
         try {
             fit = fit_allan_noise(curve, fit_options_);
@@ -305,6 +323,13 @@ inline void AllanSink::finish(FinishContext& ctx) {
             if (!std::isfinite(x))
                 throw ProcessingError(who + ": the noise fit gave a non-finite term; nothing "
                                             "written");
+        if (bootstrap_.replicas > 0) {
+            try {
+                uncertainty = bootstrap_noise_fit(curve, fit_options_, *fit, bootstrap_);
+            } catch (const Error& e) {
+                throw DataError(who + ": " + e.what() + "; nothing written");
+            }
+        }
     }
 
     // The curve.
@@ -360,13 +385,32 @@ inline void AllanSink::finish(FinishContext& ctx) {
             std::to_string(curve.points.size()) + " cluster times " +
             real_text(curve.points.front().tau_s) + " .. " + real_text(curve.points.back().tau_s) +
             " s"};
+    // Each quantity with its standard error and how well the curve determines it.
+    auto describe = [&](FitQuantity q, const std::string& unit, std::string& line) {
+        const std::string key = quantity_key(q);
+        if (uncertainty) {
+            const QuantityUncertainty& e = (*uncertainty)[q];
+            ctx.report(key + "_std", e.standard_error, unit);
+            ctx.report(key + "_dropped_fraction", e.dropped_fraction);
+            line += " +- " + real_text(e.standard_error);
+        }
+        line += " " + unit;
+        const bool bound = at_bound(curve, fit_options_, *fit, q);
+        if (bound || uncertainty) {
+            const Determination d =
+                uncertainty ? (*uncertainty)[q].determination : Determination::at_bound;
+            ctx.report(key + "_determined", d == Determination::determined ? 1.0 : 0.0);
+            if (d != Determination::determined)
+                line += std::string(" [") + determination_name(d) + "]";
+        }
+    };
     for (const ReportedNoiseTerm& t : fit->terms) {
         if (!t.fitted) continue;
-        std::string key = noise_term_name(t.term);
-        for (char& c : key)
-            if (c == ' ') c = '_';
+        const auto q = static_cast<FitQuantity>(static_cast<int>(t.term));
+        const std::string key = quantity_key(q);
         ctx.report(key, t.quantity.value, t.quantity.unit);
-        std::string line = key + " = " + real_text(t.quantity.value) + " " + t.quantity.unit;
+        std::string line = key + " = " + real_text(t.quantity.value);
+        describe(q, t.quantity.unit, line);
         if (t.quantity.hourly_value) {
             ctx.report(key + "_hourly", *t.quantity.hourly_value, t.quantity.hourly_unit);
             line += " (" + real_text(*t.quantity.hourly_value) + " " + t.quantity.hourly_unit + ")";
@@ -375,14 +419,27 @@ inline void AllanSink::finish(FinishContext& ctx) {
         comments.push_back(line);
     }
     const NoiseTermValues& v = fit->values;
-    if (fit->gauss_markov_fitted) {
-        ctx.report("gauss_markov_sigma", v.gauss_markov_sigma, u);
-        ctx.report("gauss_markov_tau_s", v.gauss_markov_correlation_s, "s");
-        const std::string line = "gauss_markov sigma = " + real_text(v.gauss_markov_sigma) + " " +
-                                 u + ", tau = " + real_text(v.gauss_markov_correlation_s) + " s";
+    if (fit_options_.gauss_markov) {
+        std::string line = "gauss_markov_sigma = " + real_text(v.gauss_markov_sigma);
+        describe(FitQuantity::gauss_markov_sigma, u, line);
+        line += ", gauss_markov_tau_s = " + real_text(v.gauss_markov_correlation_s);
+        describe(FitQuantity::gauss_markov_correlation_time, "s", line);
+        if (fit->gauss_markov_fitted) {
+            ctx.report("gauss_markov_sigma", v.gauss_markov_sigma, u);
+            ctx.report("gauss_markov_tau_s", v.gauss_markov_correlation_s, "s");
+        }
         ctx.print(who + ": " + line);
         comments.push_back(line);
     }
+    ctx.report("relative_discrepancy", fit->relative_discrepancy);
+    std::string spread = "model discrepancy beyond the curve's scatter " +
+                         real_text(100.0 * fit->relative_discrepancy) + " % (in variance)";
+    if (uncertainty)
+        spread += "; standard errors from " + std::to_string(uncertainty->replicas) +
+                  " records drawn from the fitted model (parametric bootstrap, seed " +
+                  std::to_string(bootstrap_.seed) + ")";
+    ctx.print(who + ": " + spread);
+    comments.push_back(spread);
     ctx.report("weighted_residual_norm", fit->weighted_residual_norm);
     if (!model_file_) return;
 

@@ -34,9 +34,9 @@ struct WeightedProblem {
 };
 
 // `expected` is the variance each point's weight is based on: the measured one first, then the
-// fitted model's (see fit_allan_noise).
+// fitted model's (see fit_allan_noise); `discrepancy2` the squared relative model discrepancy.
 WeightedProblem weighted_problem(const AllanCurve& curve, const NoiseFitOptions& options,
-                                 const std::vector<double>& expected) {
+                                 const std::vector<double>& expected, double discrepancy2) {
     WeightedProblem problem;
     for (NoiseTerm term : all_noise_terms) {
         if (enabled(options, term)) problem.columns.push_back(term);
@@ -48,7 +48,8 @@ WeightedProblem weighted_problem(const AllanCurve& curve, const NoiseFitOptions&
     problem.weight.resize(rows);
     for (Eigen::Index i = 0; i < rows; ++i) {
         const AllanPoint& point = curve.points[static_cast<std::size_t>(i)];
-        problem.weight(i) = std::sqrt(point.edf / 2.0) / expected[static_cast<std::size_t>(i)];
+        problem.weight(i) = 1.0 / (std::sqrt(2.0 / point.edf + discrepancy2) *
+                                   expected[static_cast<std::size_t>(i)]);
         problem.target(i) = problem.weight(i) * point.variance;
         for (Eigen::Index j = 0; j < cols; ++j) {
             problem.design(i, j) =
@@ -123,6 +124,28 @@ Candidate best_gauss_markov(const AllanCurve& curve, const WeightedProblem& prob
     return solve_with_gauss_markov(curve, problem, std::exp(0.5 * (a + b)));
 }
 
+// The squared relative discrepancy d^2 >= 0 with sum r_i^2 / (2 / edf_i + d^2) = dof, r_i the
+// relative residuals: the share of the misfit that the estimator's own scatter does not explain
+// (DerSimonian and Laird's between-study variance, as meta-analysis estimates it). 0 when the
+// scatter explains it all.
+double relative_discrepancy2(const std::vector<double>& residuals, const AllanCurve& curve,
+                             double dof) {
+    auto statistic = [&](double d2) {
+        double sum = 0.0;
+        for (std::size_t i = 0; i < residuals.size(); ++i)
+            sum += residuals[i] * residuals[i] / (2.0 / curve.points[i].edf + d2);
+        return sum;
+    };
+    if (!(dof > 0.0) || statistic(0.0) <= dof) return 0.0;
+    double lo = 0.0, hi = 1e-12;
+    while (statistic(hi) > dof && hi < 1e6) hi *= 4.0;
+    for (int k = 0; k < 100 && hi - lo > 1e-6 * hi; ++k) {
+        const double mid = 0.5 * (lo + hi);
+        (statistic(mid) > dof ? lo : hi) = mid;
+    }
+    return 0.5 * (lo + hi);
+}
+
 } // namespace
 
 NoiseFitResult fit_allan_noise(const AllanCurve& curve, const NoiseFitOptions& options) {
@@ -154,8 +177,9 @@ NoiseFitResult fit_allan_noise(const AllanCurve& curve, const NoiseFitOptions& o
     // three rounds settle to well under the statistical error.
     WeightedProblem problem;
     Candidate fit;
-    for (int round = 0; round < 4; ++round) {
-        problem = weighted_problem(curve, options, expected);
+    double discrepancy2 = 0.0;
+    for (int round = 0; round < 6; ++round) {
+        problem = weighted_problem(curve, options, expected, discrepancy2);
         fit = options.gauss_markov ? best_gauss_markov(curve, problem, options)
                                    : Candidate{nnls(problem.design, problem.target), 0.0};
         const Eigen::VectorXd modelled =
@@ -171,12 +195,18 @@ NoiseFitResult fit_allan_noise(const AllanCurve& curve, const NoiseFitOptions& o
             // A model that vanishes somewhere cannot weight that point; keep the measurement.
             if (variance > 0.0) expected[i] = variance;
         }
+        std::vector<double> residuals;
+        for (std::size_t i = 0; i < expected.size(); ++i)
+            residuals.push_back(curve.points[i].variance / expected[i] - 1.0);
+        discrepancy2 = relative_discrepancy2(residuals, curve,
+                                             static_cast<double>(curve.points.size() - parameters));
     }
     const Eigen::VectorXd& c = fit.solution.solution;
 
     NoiseFitResult result;
     result.rate_unit = options.rate_unit;
     result.weighted_residual_norm = fit.solution.residual_norm;
+    result.relative_discrepancy = std::sqrt(discrepancy2);
     for (std::size_t j = 0; j < problem.columns.size(); ++j) {
         const double value = std::sqrt(c(static_cast<Eigen::Index>(j)));
         switch (problem.columns[j]) {

@@ -2,13 +2,18 @@
 //
 // Model: s^2(tau) = sum_j c_j f_j(tau) [+ sigma^2 g(tau; T)], with c_j the squared terms and f_j
 // their shapes (allan_noise_model.hpp), solved by non-negative least squares on the variance,
-// each point weighted by sqrt(edf / 2) / s^2: the chi-square estimate has relative standard
-// deviation sqrt(2 / edf), so this is a fit in relative error that trusts the well-averaged
-// short cluster times more than the last few points. s^2 in the weight is first the measured
-// variance, then (three more rounds) the fitted model's, which removes the low bias that
-// weighting by the noisy measurement itself causes. The Gauss-Markov correlation time T enters
-// non-linearly: a log-spaced scan over T, each candidate solved by NNLS, then a golden-section
-// refinement of log T around the best candidate.
+// each point weighted by 1 / (s^2 sqrt(2 / edf + d^2)): the chi-square estimate has relative
+// standard deviation sqrt(2 / edf), and d is the relative discrepancy between model and curve
+// that this scatter does not explain (estimated each round so that the weighted residuals have
+// the chi-square of their degrees of freedom; 0 when the model fits within the scatter). With
+// d = 0 this is the fit in relative error that trusts the well-averaged short cluster times
+// most; a model that cannot follow the curve exactly (a real sensor's is never exactly the sum
+// of the IEEE terms) gets d > 0, which caps any point's weight at 1 / d, so a few short cluster
+// times with huge EDF cannot drag the curve away from all the others. s^2 in the weight is
+// first the measured variance, then (five more rounds) the fitted model's, which removes the
+// low bias that weighting by the noisy measurement itself causes. The Gauss-Markov correlation time
+// T enters non-linearly: a log-spaced scan over T, each candidate solved by NNLS, then a
+// golden-section refinement of log T around the best candidate.
 #pragma once
 
 #include "sensorflow/identification/allan_deviation.hpp"
@@ -44,6 +49,7 @@ struct NoiseFitResult {
     bool gauss_markov_fitted = false;
     std::string rate_unit;
     double weighted_residual_norm = 0.0;
+    double relative_discrepancy = 0.0;   ///< d above (0.01: the model misses by ~1 % beyond noise)
     std::vector<double> model_deviation; ///< fitted deviation at each curve point
     DiscreteNoiseModel discrete;         ///< for the curve's sample rate
 };
