@@ -331,7 +331,8 @@ def allan_terms(model_file):
             m = re.search(rf"^# {name} = (\S+)", text, re.M)
             if m:
                 terms[name] = float(m[1])
-        m = re.search(r"^# gauss_markov sigma = (\S+) \S+, tau = (\S+) s", text, re.M)
+        m = re.search(r"^# gauss_markov_sigma = (\S+) .*gauss_markov_tau_s = (\S+) ", text,
+                      re.M)
         if m:
             terms["gauss_markov"] = (float(m[1]), float(m[2]))
     return terms
