@@ -6,6 +6,7 @@ sensorflow_add_test(test_identification_analysis
     test_noise_fit.cpp
     test_ar_estimation.cpp
     test_arma_fit.cpp
+    test_arma_real_series.cpp
     test_detrend.cpp
     test_guard_rails.cpp
   LIBRARIES sensorflow::identification_analysis)

@@ -33,7 +33,7 @@ TEST_CASE("Yule-Walker and Burg match statsmodels") {
             CAPTURE(series);
             CAPTURE(p);
             const std::string order = std::to_string(p);
-            const auto adjusted = yule_walker(x, p);
+            const auto adjusted = yule_walker(x, p, {AutocovarianceDenominator::adjusted, true});
             check_close(adjusted.ar,
                         reference.at({series, "yule_walker_adjusted_" + order + "_ar"}));
             // statsmodels returns sigma, the square root of the innovation variance.
@@ -42,7 +42,7 @@ TEST_CASE("Yule-Walker and Burg match statsmodels") {
             CHECK(std::sqrt(adjusted.sigma2) ==
                   doctest::Approx(sigma_adjusted).epsilon(tolerance).scale(0));
 
-            const auto mle = yule_walker(x, p, {AutocovarianceDenominator::mle, true});
+            const auto mle = yule_walker(x, p); // the default: the textbook estimator
             check_close(mle.ar, reference.at({series, "yule_walker_mle_" + order + "_ar"}));
             const double sigma_mle =
                 reference.at({series, "yule_walker_mle_" + order + "_sigma"})[0];

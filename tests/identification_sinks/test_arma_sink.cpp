@@ -163,3 +163,54 @@ TEST_CASE("arma_fit: bad input is a clear error and writes nothing") {
               figure(t.result, "fit", "log_likelihood"));
     }
 }
+
+TEST_CASE("arma_fit: an ARMA(1,1) of 300 samples with a mean fits, every candidate with it") {
+    // y = 5 + ARMA(1,1), ar 0.8, ma 0.6: below 350 samples every fit with an MA term used to
+    // fail (the Hannan-Rissanen start asked Burg for more coefficients than it takes).
+    const std::string graph =
+        "[graph]\nconnections = [\"src -> shift -> fit\"]\n[blocks.src]\ntype = \"arma\"\nar = "
+        "[0.8]\nma = [0.6]\nvariance = 1.0\nsample_rate_hz = 1.0\nsamples = 300\nseed = 4\n"
+        "[blocks.shift]\ntype = \"offset\"\nc = 5.0\n[blocks.fit]\ntype = \"arma_fit\"\npath "
+        "= \"m.toml\"\ntarget_block = \"kf\"\nmax_p = 2\nmax_q = 2\n";
+    for (const std::string mean : {"sample", "ml"}) {
+        CAPTURE(mean);
+        const auto dir = temp_folder();
+        const auto o = run_graph(graph + "mean = \"" + mean + "\"", {}, 0, false, dir);
+        REQUIRE_MESSAGE((o.valid && o.error.empty()), (o.error + o.diagnostics.format()));
+        const auto& r = o.result;
+        CHECK(figure(r, "fit", "failed_candidates") == 0);
+        CHECK(figure(r, "fit", "p") == 1);
+        CHECK(figure(r, "fit", "q") == 1);
+        CHECK(std::abs(figure(r, "fit", "ar_1") - 0.8) < 2.5 * figure(r, "fit", "ar_1_se"));
+        CHECK(std::abs(figure(r, "fit", "ma_1") - 0.6) < 2.5 * figure(r, "fit", "ma_1_se"));
+        CHECK(std::abs(figure(r, "fit", "mean") - 5.0) < 1.0);
+        // AIC and BIC count the mean: k = p + q + 2.
+        const double llf = figure(r, "fit", "log_likelihood");
+        CHECK(figure(r, "fit", "aic") == doctest::Approx(-2 * llf + 2 * 4));
+        CHECK(figure(r, "fit", "bic") == doctest::Approx(-2 * llf + 4 * std::log(300.0)));
+        if (mean == "ml") CHECK(figure(r, "fit", "mean_se") > 0.0);
+        const std::string text = file_text(dir / "m.toml");
+        CHECK(text.find(mean == "ml" ? "maximum-likelihood mean" : "sample mean") !=
+              std::string::npos);
+    }
+    SUBCASE("zero mean: nothing removed, and the model file says so") {
+        const auto dir = temp_folder();
+        const auto o = run_graph(graph + "mean = \"zero\"\np = 1\nq = 1", {}, 0, false, dir);
+        REQUIRE_MESSAGE((o.valid && o.error.empty()), (o.error + o.diagnostics.format()));
+        CHECK(figure(o.result, "fit", "mean") == 0.0);
+        CHECK(file_text(dir / "m.toml").find("taken as zero-mean") != std::string::npos);
+    }
+    SUBCASE("AIC instead of BIC") {
+        const auto o = run_graph(graph + "criterion = \"aic\"", {}, 0, false, temp_folder());
+        REQUIRE_MESSAGE((o.valid && o.error.empty()), (o.error + o.diagnostics.format()));
+        CHECK(figure(o.result, "fit", "aic") <= figure(o.result, "fit", "bic"));
+    }
+    SUBCASE("a mean that contradicts the detrend, or an ML mean without ML, is refused") {
+        CHECK(
+            graph_errors(graph + "mean = \"ml\"\ndetrend = 1").format().find("removes the mean") !=
+            std::string::npos);
+        CHECK(graph_errors(graph + "mean = \"ml\"\nmethod = \"burg\"")
+                  .format()
+                  .find("method = \"ml\"") != std::string::npos);
+    }
+}

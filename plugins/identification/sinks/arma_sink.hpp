@@ -42,12 +42,18 @@ public:
                    "Identifies an AR/ARMA model of a recording at rest (order by BIC), checks "
                    "its residuals, writes it as an arma component for the estimator blocks, "
                    "and/or validates a model written before on this recording.\n\n"
-                   "Steps: polynomial detrending of degree `detrend` (or demeaning); "
+                   "Steps: polynomial detrending of degree `detrend`, or the mean: removed "
+                   "(sample), estimated with the coefficients by exact ML (ml), or taken as "
+                   "zero; "
                    "method = ml: every ARMA(p,q), p <= max_p, q <= max_q, by Hannan-Rissanen "
                    "refined by exact maximum likelihood (Kalman filter), standard errors from "
-                   "the numerical Hessian; method = burg or yule_walker: AR(p), p <= max_p, "
-                   "scored by the exact likelihood. The lowest BIC wins (or the fixed order p, "
-                   "q). Residual checks: Ljung-Box statistic and p-value, largest |ACF| against "
+                   "the numerical Hessian, three starts (HR, white noise, HR's AR alone) so that "
+                   "a fit does not stop at a local maximum; method = burg or yule_walker: AR(p), "
+                   "p <= max_p, scored by the exact likelihood (Yule-Walker on the textbook "
+                   "autocovariance over n, Brockwell and Davis's and R's, or the adjusted one "
+                   "over n - k). The lowest BIC (or AIC: `criterion`) wins, or the fixed order p, "
+                   "q; the mean and a trend's coefficients count as parameters. Residual checks: "
+                   "Ljung-Box statistic and p-value, largest |ACF| against "
                    "1.96/sqrt(n). Model file: [blocks.<target_block>.<target_param>] noise = "
                    "[ { type = \"arma\", ar = [...], ma = [...], variance = ... } ] (white when "
                    "p = q = 0). validate_with: the arma component of such a file is held fixed "
@@ -87,10 +93,24 @@ public:
                        .at_least(0)
                        .at_most(6))
             .param(ParamSpec::integer("detrend", "degree of the polynomial trend removed first "
-                                                 "(-1: none, 0: the mean)")
-                       .default_to(0)
+                                                 "(-1: none beyond `mean`; 0 is the mean)")
+                       .default_to(-1)
                        .at_least(-1)
                        .at_most(8))
+            .param(ParamSpec::string("mean", "sample: the sample mean removed first; ml: "
+                                             "estimated with the coefficients by exact maximum "
+                                             "likelihood (method = ml); zero: the series is "
+                                             "taken as zero-mean, nothing removed")
+                       .default_to("sample")
+                       .one_of({"sample", "ml", "zero"}))
+            .param(ParamSpec::string("criterion", "order selection: bic or aic")
+                       .default_to("bic")
+                       .one_of({"bic", "aic"}))
+            .param(ParamSpec::string("autocovariance",
+                                     "Yule-Walker's autocovariance: textbook (sum over n, "
+                                     "positive definite) or adjusted (over n - k)")
+                       .default_to("textbook")
+                       .one_of({"textbook", "adjusted"}))
             .param(ParamSpec::integer("whiteness_lags", "Ljung-Box lags (0: min(10, n/5) + p + q)")
                        .default_to(0)
                        .at_least(0))
@@ -120,6 +140,17 @@ public:
         if (!bare_key(component_))
             p.fail("component_name", "not a name (letters, digits, _ and -)");
         detrend_ = static_cast<int>(p.integer("detrend"));
+        mean_ = p.string("mean");
+        criterion_ = p.string("criterion");
+        adjusted_autocovariance_ = p.string("autocovariance") == "adjusted";
+        if (detrend_ >= 0 && mean_ != "sample")
+            p.fail("mean",
+                   "detrend = " + std::to_string(detrend_) +
+                       " removes the mean already (its polynomial includes it)",
+                   "drop mean, or set detrend = -1");
+        if (mean_ == "ml" && method_ != "ml")
+            p.fail("mean", "an ML mean needs method = \"ml\" (" + method_ + " fits AR only)",
+                   "use mean = \"sample\"");
         lags_ = static_cast<std::size_t>(p.integer("whiteness_lags"));
         max_fit_ = static_cast<std::uint64_t>(p.integer("max_fit_samples"));
         if (p.has("p") != p.has("q"))
@@ -157,7 +188,7 @@ public:
                 throw ConfigError(e.what(), p.where("validate_with"), e.hint());
             }
         }
-        needed_ = minimum_samples_for(max_p_ + max_q_ + 1 + (detrend_ >= 0 ? detrend_ + 1 : 0));
+        needed_ = minimum_samples_for(max_p_ + max_q_ + 1 + removed_parameters());
         if (const auto& len = ctx.input(0).length; len && *len < needed_ && file_)
             p.fail(fixed_ ? "p" : "max_p",
                    "the recording has " + std::to_string(*len) + " samples; ARMA(" +
@@ -191,16 +222,24 @@ private:
         unsigned p = 0, q = 0;
         double llf = -std::numeric_limits<double>::infinity();
         double bic = std::numeric_limits<double>::infinity();
+        double aic = std::numeric_limits<double>::infinity();
         std::string problem;
     };
 
     std::vector<double> prepared(std::vector<double> x, const std::string& who) const;
+    // A trend's coefficients, or the mean, estimated before or with the fit (AIC/BIC count them).
+    unsigned removed_parameters() const {
+        return detrend_ >= 0 ? static_cast<unsigned>(detrend_ + 1) : (mean_ == "zero" ? 0 : 1);
+    }
+    std::string removed_text(double mean) const;
     ArmaFit fit_ar(std::span<const double> x, unsigned p) const;
 
     double rate_ = 0.0;
     std::string unit_, stream_, name_, provenance_, method_, target_block_, target_param_,
         component_;
-    int detrend_ = 0;
+    int detrend_ = -1;
+    std::string mean_ = "sample", criterion_ = "bic";
+    bool adjusted_autocovariance_ = false;
     bool fixed_ = false;
     unsigned max_p_ = 3, max_q_ = 2;
     std::size_t lags_ = 0, needed_ = 20;
@@ -216,8 +255,25 @@ private:
     std::optional<OutputFile> file_;
 };
 
+inline std::string ArmaSink::removed_text(double mean) const {
+    if (detrend_ >= 0)
+        return "after removing a degree-" + std::to_string(detrend_) + " polynomial trend";
+    if (mean_ == "zero") return "taken as zero-mean (nothing removed)";
+    return (mean_ == "ml" ? "maximum-likelihood mean " : "sample mean ") + real_text(mean) +
+           " removed";
+}
+
+// Detrended, or (AR methods, sample mean) centred; the ML fit handles the mean itself.
 inline std::vector<double> ArmaSink::prepared(std::vector<double> x, const std::string& who) const {
-    if (detrend_ < 0) return x;
+    if (detrend_ < 0) {
+        if (method_ != "ml" && mean_ == "sample") {
+            double mean = 0.0;
+            for (double v : x) mean += v;
+            mean /= static_cast<double>(x.size());
+            for (double& v : x) v -= mean;
+        }
+        return x;
+    }
     try {
         return detrend_polynomial(x, static_cast<unsigned>(detrend_), rate_).residuals;
     } catch (const Error& e) {
@@ -229,15 +285,19 @@ inline std::vector<double> ArmaSink::prepared(std::vector<double> x, const std::
 inline ArmaFit ArmaSink::fit_ar(std::span<const double> x, unsigned p) const {
     ArEstimate est;
     if (p > 0)
-        est = method_ == "burg" ? burg(x, p, false)
-                                : yule_walker(x, p, {AutocovarianceDenominator::adjusted, false});
+        est = method_ == "burg"
+                  ? burg(x, p, false)
+                  : yule_walker(x, p,
+                                {adjusted_autocovariance_ ? AutocovarianceDenominator::adjusted
+                                                          : AutocovarianceDenominator::mle,
+                                 false});
     ArmaFit fit;
     fit.model.coefficients.ar = est.ar;
     const ArmaInnovations inn = arma_innovations(x, fit.model.coefficients);
     fit.model.sigma2 = p > 0 ? est.sigma2 : inn.concentrated_sigma2();
     fit.sample_count = x.size();
     fit.log_likelihood = inn.log_likelihood(fit.model.sigma2);
-    const double k = static_cast<double>(p + 1);
+    const double k = static_cast<double>(p + 1 + removed_parameters());
     const double n = static_cast<double>(x.size());
     fit.bic = -2.0 * fit.log_likelihood + k * std::log(n);
     fit.aic = -2.0 * fit.log_likelihood + 2.0 * k;
@@ -316,8 +376,16 @@ inline void ArmaSink::finish(FinishContext& ctx) {
     std::vector<Candidate> table;
     std::optional<ArmaFit> best;
     ArmaFitOptions options;
-    options.demean = detrend_ < 0;
+    if (detrend_ >= 0) {
+        options.removed_parameters = removed_parameters();
+    } else {
+        options.mean = mean_ == "zero" ? ArmaMean::zero
+                       : mean_ == "ml" ? ArmaMean::maximum_likelihood
+                                       : ArmaMean::sample;
+    }
     options.whiteness_lags = lags_;
+    const bool by_aic = criterion_ == "aic";
+    auto score = [&](const ArmaFit& f) { return by_aic ? f.aic : f.bic; };
     for (unsigned p = fixed_ ? max_p_ : 0; p <= max_p_; ++p)
         for (unsigned q = fixed_ ? max_q_ : 0; q <= max_q_; ++q) {
             Candidate c;
@@ -327,9 +395,10 @@ inline void ArmaSink::finish(FinishContext& ctx) {
                 ArmaFit f = method_ == "ml" ? fit_arma(x, p, q, options) : fit_ar(x, p);
                 c.llf = f.log_likelihood;
                 c.bic = f.bic;
+                c.aic = f.aic;
                 if (!std::isfinite(c.bic)) {
                     c.problem = "non-finite likelihood";
-                } else if (!best || f.bic < best->bic) {
+                } else if (!best || score(f) < score(*best)) {
                     best = std::move(f);
                 }
             } catch (const Error& e) {
@@ -339,8 +408,12 @@ inline void ArmaSink::finish(FinishContext& ctx) {
         }
     for (const Candidate& c : table)
         ctx.print(who + ":   ARMA(" + std::to_string(c.p) + "," + std::to_string(c.q) + ") " +
-                  (c.problem.empty() ? "log L " + real_text(c.llf) + ", BIC " + real_text(c.bic)
+                  (c.problem.empty() ? "log L " + real_text(c.llf) + ", AIC " + real_text(c.aic) +
+                                           ", BIC " + real_text(c.bic)
                                      : "failed: " + c.problem));
+    std::size_t failed = 0;
+    for (const Candidate& c : table) failed += c.problem.empty() ? 0 : 1;
+    ctx.report("failed_candidates", static_cast<double>(failed));
     if (!best) {
         std::string why = table.empty() ? "" : table.front().problem;
         throw ProcessingError(who + ": every candidate fit failed (first: " + why +
@@ -363,12 +436,16 @@ inline void ArmaSink::finish(FinishContext& ctx) {
     ctx.report("sigma2", m.sigma2, u2);
     ctx.report("log_likelihood", best->log_likelihood);
     ctx.report("bic", best->bic);
+    ctx.report("aic", best->aic);
+    ctx.report("mean", m.mean, unit_);
     ctx.report("ljung_box_q", w.ljung_box.statistic);
     ctx.report("ljung_box_p", w.ljung_box.p_value);
     ctx.report("max_abs_acf", w.max_abs_autocorrelation);
     ctx.report("acf_bound", w.autocorrelation_bound);
     ctx.report("residuals_white", w.white ? 1.0 : 0.0);
-    const bool have_se = best->standard_errors.size() == all.size();
+    const bool have_se = best->standard_errors.size() >= all.size();
+    if (have_se && best->standard_errors.size() > all.size())
+        ctx.report("mean_se", best->standard_errors.back(), unit_);
     auto coefficient_text = [&](const char* what, const std::vector<double>& c,
                                 std::size_t offset) {
         std::string s;
@@ -386,7 +463,8 @@ inline void ArmaSink::finish(FinishContext& ctx) {
     const std::string coeffs = coefficient_text("ar", m.coefficients.ar, 0) +
                                coefficient_text("ma", m.coefficients.ma, m.p());
     const std::string order = "ARMA(" + std::to_string(m.p()) + "," + std::to_string(m.q()) + ")";
-    ctx.print(who + ": " + order + (fixed_ ? " (fixed)" : " by BIC") + " from " +
+    const std::string by = by_aic ? " by AIC" : " by BIC";
+    ctx.print(who + ": " + order + (fixed_ ? " (fixed)" : by) + " from " +
               std::to_string(x.size()) + " samples:" + coeffs +
               ", sigma2 = " + real_text(m.sigma2) + (u2.empty() ? "" : " " + u2));
     ctx.print(who + ": residuals: Ljung-Box Q = " + real_text(w.ljung_box.statistic) + " (" +
@@ -410,19 +488,17 @@ inline void ArmaSink::finish(FinishContext& ctx) {
     std::vector<std::string> comments = {
         "written by sensorflow arma_fit '" + name_ + "': " + order + " of '" + stream_ + "'" +
             (fixed_ ? " (fixed order)"
-                    : " chosen by BIC over p <= " + std::to_string(max_p_) +
+                    : " chosen" + by + " over p <= " + std::to_string(max_p_) +
                           ", q <= " + std::to_string(max_q_)) +
             ", method " + method_,
-        std::to_string(x.size()) + " samples at " + real_text(rate_) + " Hz" +
-            (detrend_ >= 0
-                 ? ", after removing a degree-" + std::to_string(detrend_) + " polynomial trend"
-                 : ", mean " + real_text(m.mean) + " removed") +
+        std::to_string(x.size()) + " samples at " + real_text(rate_) + " Hz, " +
+            removed_text(m.mean) +
             (unit_.empty() ? std::string() : ", unit " + unit_ + ", variance in " + u2),
         "y_k = sum ar_i y_{k-i} + e_k + sum ma_j e_{k-j}, var(e) = variance" + coeffs,
-        "log-likelihood " + real_text(best->log_likelihood) + ", BIC " + real_text(best->bic) +
-            "; Ljung-Box p = " + real_text(w.ljung_box.p_value) + ", max |ACF| " +
-            real_text(w.max_abs_autocorrelation) + " (bound " + real_text(w.autocorrelation_bound) +
-            ")",
+        "log-likelihood " + real_text(best->log_likelihood) + ", AIC " + real_text(best->aic) +
+            ", BIC " + real_text(best->bic) + "; Ljung-Box p = " + real_text(w.ljung_box.p_value) +
+            ", max |ACF| " + real_text(w.max_abs_autocorrelation) + " (bound " +
+            real_text(w.autocorrelation_bound) + ")",
         "provenance: " + provenance_};
     file_->write(fragment_text(comments, target_block_, target_param_, model));
     ctx.publish(*file_);

@@ -10,7 +10,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
+#include <random>
 #include <string>
+#include <utility>
 
 namespace sensorflow::identification {
 namespace {
@@ -43,25 +46,40 @@ Eigen::VectorXd unconstrained_start(const ArmaCoefficients& start, unsigned p, u
     return u;
 }
 
-// log L over (ar..., ma..., sigma2); NaN outside the admissible region.
+std::vector<double> shifted(std::span<const double> x, double shift) {
+    std::vector<double> y(x.begin(), x.end());
+    for (double& v : y) v -= shift;
+    return y;
+}
+
+// log L over (ar..., ma..., sigma2 [, mean shift]); NaN outside the admissible region. `x` is
+// the series minus its sample mean; the shift, when estimated, is the ML mean's distance from it.
 double full_log_likelihood(std::span<const double> x, const Eigen::VectorXd& theta, unsigned p,
-                           unsigned q) {
+                           unsigned q, bool with_mean) {
     const double sigma2 = theta(p + q);
     ArmaCoefficients c{{theta.data(), theta.data() + p}, {theta.data() + p, theta.data() + p + q}};
     if (!(sigma2 > 0.0) || !is_stationary(c.ar)) return std::numeric_limits<double>::quiet_NaN();
-    return arma_innovations(x, c).log_likelihood(sigma2);
+    if (!with_mean) return arma_innovations(x, c).log_likelihood(sigma2);
+    return arma_innovations(shifted(x, theta(p + q + 1)), c).log_likelihood(sigma2);
 }
 
-void attach_standard_errors(ArmaFit& fit, std::span<const double> x) {
+void attach_standard_errors(ArmaFit& fit, std::span<const double> x, bool with_mean,
+                            double mean_shift, double data_scale) {
     const unsigned p = fit.model.p(), q = fit.model.q();
-    Eigen::VectorXd theta(p + q + 1), scale(p + q + 1);
+    const Eigen::Index size = p + q + 1 + (with_mean ? 1 : 0);
+    Eigen::VectorXd theta(size), scale(size);
     for (unsigned i = 0; i < p; ++i) theta(i) = fit.model.coefficients.ar[i];
     for (unsigned j = 0; j < q; ++j) theta(p + j) = fit.model.coefficients.ma[j];
     theta(p + q) = fit.model.sigma2;
     scale.setOnes();
     scale(p + q) = fit.model.sigma2;
+    if (with_mean) {
+        theta(p + q + 1) = mean_shift;
+        scale(p + q + 1) = data_scale;
+    }
     const Eigen::MatrixXd H = numerical_hessian(
-        [&](const Eigen::VectorXd& t) { return -full_log_likelihood(x, t, p, q); }, theta, scale);
+        [&](const Eigen::VectorXd& t) { return -full_log_likelihood(x, t, p, q, with_mean); },
+        theta, scale);
     if (!H.allFinite()) {
         fit.standard_error_problem = "the estimate lies too close to the stationarity boundary "
                                      "for a numerical Hessian";
@@ -91,8 +109,10 @@ HannanRissanenEstimate hannan_rissanen(std::span<const double> x, unsigned p, un
         const double log_n = std::log(static_cast<double>(n));
         const auto wanted =
             std::max<std::size_t>(static_cast<std::size_t>(log_n * log_n), 2 * std::max(p, q));
+        // Burg takes at most n / 10 - 1 coefficients (10 samples per parameter, the mean's
+        // included); asking for more failed every MA fit below 350 samples.
         estimate.long_ar_order =
-            static_cast<unsigned>(std::max<std::size_t>(1, std::min(wanted, n / 10)));
+            static_cast<unsigned>(std::max<std::size_t>(1, std::min(wanted, n / 10 - 1)));
         const auto long_ar = burg(x, estimate.long_ar_order, false).ar;
         for (std::size_t t = estimate.long_ar_order; t < n; ++t) {
             double e = x[t];
@@ -132,45 +152,95 @@ HannanRissanenEstimate hannan_rissanen(std::span<const double> x, unsigned p, un
 ArmaFit fit_arma(std::span<const double> x_in, unsigned p, unsigned q,
                  const ArmaFitOptions& options) {
     check_arma_input(x_in, p, q);
-    std::vector<double> centred(x_in.begin(), x_in.end());
     ArmaFit fit;
-    if (options.demean) {
-        double mean = 0.0;
-        for (double v : centred) mean += v;
-        mean /= static_cast<double>(centred.size());
-        for (double& v : centred) v -= mean;
-        fit.model.mean = mean;
-    }
+    double sample_mean = 0.0, spread = 0.0;
+    for (double v : x_in) sample_mean += v;
+    sample_mean /= static_cast<double>(x_in.size());
+    for (double v : x_in) spread += (v - sample_mean) * (v - sample_mean);
+    spread = std::sqrt(spread / static_cast<double>(x_in.size()));
+    const bool with_mean = options.mean == ArmaMean::maximum_likelihood;
+    fit.model.mean = options.mean == ArmaMean::zero ? 0.0 : sample_mean;
+    const std::vector<double> centred = shifted(x_in, fit.model.mean);
     const std::span<const double> x(centred);
     const auto n = static_cast<double>(x.size());
     fit.sample_count = x.size();
     fit.start = hannan_rissanen(x, p, q);
 
-    auto objective = [&](const Eigen::VectorXd& u) {
-        return -arma_innovations(x, coefficients_from_unconstrained(u, p, q))
-                    .concentrated_log_likelihood() /
-               n;
+    // The ML mean is optimised as a shift from the sample mean in units of the data's spread,
+    // so that it is as well scaled as the partial autocorrelations.
+    auto split = [&](const Eigen::VectorXd& u) {
+        return std::pair{coefficients_from_unconstrained(u.head(p + q), p, q),
+                         with_mean ? u(p + q) * spread : 0.0};
     };
-    const MinimizeResult minimum = minimize_bfgs(
-        objective, unconstrained_start(fit.start.coefficients, p, q), options.optimizer);
-    fit.converged = minimum.converged;
-    fit.iterations = minimum.iterations;
-    if (!std::isfinite(minimum.value)) {
-        throw ProcessingError(order_name(p, q) + ": the likelihood is not finite at the optimum");
+    // A trial point so close to the unit circle that the Kalman recursion breaks down is
+    // outside the admissible region for the optimiser (infinite cost: it steps back).
+    auto objective = [&](const Eigen::VectorXd& u) {
+        const auto [c, shift] = split(u);
+        try {
+            const ArmaInnovations inn =
+                with_mean ? arma_innovations(shifted(x, shift), c) : arma_innovations(x, c);
+            return -inn.concentrated_log_likelihood() / n;
+        } catch (const Error&) { // lost positivity, or numerically not stationary
+            return std::numeric_limits<double>::infinity();
+        }
+    };
+    std::vector<Eigen::VectorXd> starts = {unconstrained_start(fit.start.coefficients, p, q),
+                                           Eigen::VectorXd::Zero(p + q)};
+    if (p > 0 && q > 0 && is_stationary(fit.start.coefficients.ar))
+        starts.push_back(
+            unconstrained_start({fit.start.coefficients.ar, std::vector<double>(q, 0.0)}, p, q));
+    // Mixed models of higher order have several maxima more often: a few more starts drawn
+    // inside the admissible region (partial autocorrelations in (-0.9, 0.9)), seeded by the
+    // order so that the fit is reproducible.
+    if (p > 0 && q > 0 && p + q >= 3) {
+        std::mt19937_64 rng(1000003ull * p + q);
+        const double edge = 0.9 / std::sqrt(1.0 - 0.9 * 0.9); // u of pacf 0.9
+        std::uniform_real_distribution<double> pacf(-edge, edge);
+        for (unsigned k = 0; k < options.random_starts; ++k) {
+            Eigen::VectorXd u(p + q);
+            for (Eigen::Index i = 0; i < u.size(); ++i) u(i) = pacf(rng);
+            starts.push_back(u);
+        }
     }
-    if (!fit.converged) {
+    std::optional<MinimizeResult> best;
+    MinimizeResult last;
+    for (Eigen::VectorXd start : starts) {
+        if (with_mean) {
+            start.conservativeResize(p + q + 1);
+            start(p + q) = 0.0;
+        }
+        ++fit.starts;
+        try {
+            last = minimize_bfgs(objective, start, options.optimizer);
+        } catch (const Error&) {
+            continue; // not finite at this start: the others remain
+        }
+        if (!last.converged || !std::isfinite(last.value)) continue;
+        if (!best || last.value < best->value) best = last;
+    }
+    if (!best) {
+        if (!std::isfinite(last.value))
+            throw ProcessingError(order_name(p, q) +
+                                  ": the likelihood is not finite at the optimum");
         throw ProcessingError(order_name(p, q) + ": maximum likelihood did not converge in " +
-                              std::to_string(minimum.iterations) + " iterations");
+                              std::to_string(last.iterations) + " iterations from any of " +
+                              std::to_string(fit.starts) + " starts");
     }
-    fit.model.coefficients = coefficients_from_unconstrained(minimum.x, p, q);
-    const ArmaInnovations innovations = arma_innovations(x, fit.model.coefficients);
+    fit.converged = true;
+    fit.iterations = best->iterations;
+    const auto [coefficients, shift] = split(best->x);
+    fit.model.coefficients = coefficients;
+    fit.model.mean += shift;
+    const std::vector<double> residual_series = shifted(x, shift);
+    const ArmaInnovations innovations = arma_innovations(residual_series, fit.model.coefficients);
     fit.model.sigma2 = innovations.concentrated_sigma2();
     require_finite_result(fit.model.sigma2, order_name(p, q) + " innovation variance");
     fit.log_likelihood = innovations.log_likelihood(fit.model.sigma2);
-    const double k = p + q + 1 + (options.demean ? 1 : 0);
+    const double k = p + q + 1 + (options.mean == ArmaMean::zero ? 0 : 1) +
+                     static_cast<double>(options.removed_parameters);
     fit.bic = -2.0 * fit.log_likelihood + k * std::log(n);
     fit.aic = -2.0 * fit.log_likelihood + 2.0 * k;
-    attach_standard_errors(fit, x);
+    attach_standard_errors(fit, x, with_mean, shift, spread);
     fit.standardized_residuals = innovations.standardized(fit.model.sigma2);
     fit.whiteness =
         whiteness_diagnostics(fit.standardized_residuals, p + q, options.whiteness_lags);

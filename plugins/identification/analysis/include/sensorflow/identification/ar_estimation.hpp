@@ -16,11 +16,12 @@ struct ArEstimate {
 
 enum class AutocovarianceDenominator {
     adjusted, ///< sum / (n - k), statsmodels' yule_walker default "adjusted"
-    mle       ///< sum / n, always positive definite
+    mle       ///< sum / n, always positive definite: the textbook estimator (Brockwell and
+              ///< Davis; R's ar.yw), statsmodels' "mle"
 };
 
 struct YuleWalkerOptions {
-    AutocovarianceDenominator denominator = AutocovarianceDenominator::adjusted;
+    AutocovarianceDenominator denominator = AutocovarianceDenominator::mle;
     bool demean = true;
 };
 
