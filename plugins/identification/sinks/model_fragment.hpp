@@ -101,4 +101,24 @@ inline std::string fragment_text(const std::vector<std::string>& comments,
     return s;
 }
 
+/// The fragment's text for a whole model table (signal, noise, channels...): comment lines,
+/// then the table, one component per line.
+inline std::string model_fragment_text(const std::vector<std::string>& comments,
+                                       const std::string& target_block,
+                                       const std::string& target_param, const Value& model) {
+    std::string s;
+    for (const auto& c : comments) s += "# " + c + "\n";
+    s += "[blocks." + target_block + "." + target_param + "]\n";
+    for (const auto& [key, value] : model.as_table()) {
+        if (!value.is_array()) {
+            s += key + " = " + value.to_toml() + "\n";
+            continue;
+        }
+        s += key + " = [\n";
+        for (const Value& c : value.as_array()) s += "    " + c.to_toml() + ",\n";
+        s += "]\n";
+    }
+    return s;
+}
+
 } // namespace sensorflow::identification
