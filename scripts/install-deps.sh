@@ -6,6 +6,7 @@ packages=(
   libeigen3-dev libboost-dev libboost-filesystem-dev libboost-graph-dev
   libtomlplusplus-dev doctest-dev libcli11-dev
   nlohmann-json3-dev   # every JSON output (sensorflow/json.hpp)
+  libfftw3-dev pkg-config  # the spectral plugin's Welch PSD (double-precision FFTs of any length)
   libopenmpi-dev openmpi-bin
   python3-matplotlib   # scripts/gyro/figures.py (the gyro chain's figures, checked by its test)
   graphviz             # `sensorflow dot GRAPH | dot -Tsvg` (README); the CLI test reads the output back
