@@ -132,3 +132,23 @@ TEST_CASE("psd: a segment with a missing sample is left out; too short a record 
     CHECK(bad.error.find("no complete segment") != std::string::npos);
     CHECK(file_text(dir / "psd.csv") == before); // a failed run leaves the output as it was
 }
+
+TEST_CASE("psd on the real MPU6050 at rest: the noise density agrees with the Allan fit's angle "
+          "random walk on every axis") {
+    // graphs/identification/mpu6050_static_noise.toml: measured 0.0193 / 0.0140 / 0.0158
+    // deg/s/sqrt(Hz) from the PSD against 0.0172 / 0.0128 / 0.0153 from the Allan fit.
+    const auto dir = temp_folder();
+    const auto o = run_graph_file(std::filesystem::path(SENSORFLOW_GRAPHS_DIR) / "identification" /
+                                      "mpu6050_static_noise.toml",
+                                  dir, {"allan.bootstrap=10"});
+    REQUIRE_MESSAGE((o.valid && o.error.empty()), (o.error + o.diagnostics.format()));
+    for (const std::string axis : {"x", "y", "z"}) {
+        CAPTURE(axis);
+        const double psd = figure(o.result, "psd[" + axis + "]", "noise_density");
+        const double allan = figure(o.result, "allan[" + axis + "]", "angle_random_walk");
+        CHECK(psd > 0.01);
+        CHECK(std::abs(psd / allan - 1.0) < 0.15);
+        CHECK(figure(o.result, "allan[" + axis + "]", "angle_random_walk_determined") == 1.0);
+        CHECK(std::filesystem::exists(dir / ("mpu6050_static_psd." + axis + ".csv")));
+    }
+}
