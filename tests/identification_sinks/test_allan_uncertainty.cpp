@@ -130,3 +130,61 @@ TEST_CASE("allan: on the gyro simulator's static recording the fitted curve lies
     CAPTURE(rows.size());
     CHECK(static_cast<double>(inside) >= 0.9 * static_cast<double>(rows.size()));
 }
+
+namespace {
+
+// `key: value` lines of a flat YAML file, the value's text kept as written.
+std::map<std::string, std::string> flat_yaml(const std::string& text) {
+    std::map<std::string, std::string> out;
+    std::size_t start = 0;
+    while (start < text.size()) {
+        const std::size_t end = std::min(text.find('\n', start), text.size());
+        const std::string line = text.substr(start, end - start);
+        start = end + 1;
+        if (line.empty() || line[0] == '#') continue;
+        const auto colon = line.find(": ");
+        if (colon != std::string::npos) out[line.substr(0, colon)] = line.substr(colon + 2);
+    }
+    return out;
+}
+
+} // namespace
+
+TEST_CASE("allan: the Kalibr / imu_utils export, in SI units and YAML 1.1 floats") {
+    struct Case {
+        std::string unit, kind;
+        double factor;
+    };
+    for (const Case& c : {Case{"deg/s", "gyroscope", 3.14159265358979323846 / 180.0},
+                          Case{"g", "accelerometer", 9.80665}}) {
+        CAPTURE(c.unit);
+        const auto dir = temp_folder();
+        std::string graph = truth_graph(
+            2, three_terms, three_term_fit + std::string("\nexport_path = \"imu.yaml\""));
+        graph.replace(graph.find("unit = \"deg/s\""), std::string("unit = \"deg/s\"").size(),
+                      "unit = \"" + c.unit + "\"");
+        const auto o = run_graph(graph, {}, 0, false, dir);
+        REQUIRE_MESSAGE((o.valid && o.error.empty()), (o.error + o.diagnostics.format()));
+        const auto yaml = flat_yaml(file_text(dir / "imu.yaml"));
+        const std::string density = yaml.at(c.kind + "_noise_density");
+        // PyYAML, which Kalibr uses, reads a float only with a point and a signed exponent.
+        CHECK(density.find('.') != std::string::npos);
+        CHECK(density.find("e-") != std::string::npos);
+        CHECK(std::stod(density) ==
+              doctest::Approx(figure(o.result, "allan", "angle_random_walk") * c.factor)
+                  .epsilon(1e-9));
+        CHECK(std::stod(yaml.at(c.kind + "_random_walk")) ==
+              doctest::Approx(figure(o.result, "allan", "rate_random_walk") * c.factor)
+                  .epsilon(1e-9));
+        CHECK(std::stod(yaml.at("update_rate")) == 1.0);
+        CHECK(yaml.at(c.kind == "gyroscope" ? "gyr_n" : "acc_n") == density);
+    }
+    SUBCASE("a stream without a rate unit is refused at the parameter") {
+        std::string graph = truth_graph(
+            2, three_terms, three_term_fit + std::string("\nexport_path = \"imu.yaml\""));
+        graph.replace(graph.find("unit = \"deg/s\""), std::string("unit = \"deg/s\"").size(),
+                      "unit = \"V\"");
+        const auto d = graph_errors(graph);
+        CHECK(d.format().find("neither a rate nor an acceleration") != std::string::npos);
+    }
+}

@@ -14,6 +14,7 @@
 // allan_deviation() applies them.
 #pragma once
 
+#include "kalibr_export.hpp"
 #include "linear_trend.hpp"
 #include "model_fragment.hpp"
 
@@ -121,6 +122,10 @@ public:
                                       "none). Each costs about what the curve did")
                        .default_to(40)
                        .at_least(0))
+            .param(ParamSpec::output_file("export_path",
+                                          "YAML of the white noise and rate random walk as "
+                                          "Kalibr and imu_utils read them (SI units), with the "
+                                          "data-sheet forms"))
             .param(ParamSpec::integer("bootstrap_seed", "seed of the first bootstrap record")
                        .default_to(1)
                        .at_least(0));
@@ -175,6 +180,18 @@ public:
                                   "rate_random_walk, rate_ramp (and gauss_markov = true)");
         }
         fit_options_.gauss_markov = p.boolean("gauss_markov");
+        if (p.has("export_path")) {
+            if (!fit_ || !fit_options_.angle_random_walk || !fit_options_.rate_random_walk)
+                p.fail("export_path", "the Kalibr file holds the angle and rate random walks",
+                       "add angle_random_walk and rate_random_walk to terms");
+            if (!si_rate(unit_))
+                p.fail("export_path",
+                       "the stream's unit '" + unit_ + "' is neither a rate nor an acceleration",
+                       "give the source a unit: deg/s, rad/s, g or m/s^2");
+            export_file_.emplace();
+            export_file_->reset(p.string("export_path"));
+            OutputFile::check_writable(export_file_->target(), p.where("export_path"));
+        }
         bootstrap_.replicas = static_cast<std::size_t>(p.integer("bootstrap"));
         bootstrap_.seed = static_cast<std::uint64_t>(p.integer("bootstrap_seed"));
         if (bootstrap_.replicas == 1)
@@ -266,7 +283,7 @@ private:
     double min_ = std::numeric_limits<double>::infinity(),
            max_ = -std::numeric_limits<double>::infinity();
     OutputFile curve_file_;
-    std::optional<OutputFile> model_file_;
+    std::optional<OutputFile> model_file_, export_file_;
 };
 
 inline AllanCurve AllanSink::make_curve(AllanKind kind) const {
@@ -440,6 +457,19 @@ inline void AllanSink::finish(FinishContext& ctx) {
                   std::to_string(bootstrap_.seed) + ")";
     ctx.print(who + ": " + spread);
     comments.push_back(spread);
+    if (export_file_) {
+        auto term = [&](FitQuantity q) {
+            ExportedTerm t{quantity(v, q), std::nullopt};
+            if (uncertainty) t.std_error = (*uncertainty)[q].standard_error;
+            return t;
+        };
+        export_file_->write(kalibr_yaml(term(FitQuantity::angle_random_walk),
+                                        term(FitQuantity::rate_random_walk), unit_, rate_,
+                                        {comments.front(), "provenance: " + provenance_}));
+        ctx.publish(*export_file_);
+        ctx.print(who + ": Kalibr / imu_utils noise parameters written to " +
+                  export_file_->target().filename().string());
+    }
     ctx.report("weighted_residual_norm", fit->weighted_residual_norm);
     if (!model_file_) return;
 
