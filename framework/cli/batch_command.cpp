@@ -200,6 +200,7 @@ int run_batch_command(const BatchOptions& o, runtime::PluginRegistry& registry,
     request.outputs_anywhere = o.outputs_anywhere;
 
     const auto items = runtime::plan_batch(request); // the same on every rank
+    runtime::check_batch(request, items, registry);
     fs::create_directories(request.output_dir);
     runtime::BatchProgress progress;
     progress.total = items.size();

@@ -113,8 +113,8 @@ Sweep parse_sweep(const std::string& text) {
     std::string current;
     for (char c : text.substr(eq + 1)) {
         if (c == '"') quoted = !quoted;
-        if (!quoted && c == '[') ++depth;
-        if (!quoted && c == ']') --depth;
+        if (!quoted && (c == '[' || c == '{')) ++depth; // arrays and inline tables hold commas
+        if (!quoted && (c == ']' || c == '}')) --depth;
         if (c == ',' && depth == 0 && !quoted) {
             sweep.values.push_back(current);
             current.clear();
@@ -194,6 +194,60 @@ std::string provenance_key(const BatchRequest& request, const WorkItem& item) {
     return fnv1a_hex(text);
 }
 
+namespace {
+
+GraphRequest item_graph(const BatchRequest& request, const WorkItem& item) {
+    GraphRequest graph;
+    graph.graph = request.graph;
+    graph.includes = request.includes;
+    graph.options.overrides = request.overrides;
+    if (!item.input.empty())
+        graph.options.overrides.push_back(request.bind + "=" + fs::absolute(item.input).string());
+    for (const auto& [p, v] : item.sweep_values) graph.options.overrides.push_back(p + "=" + v);
+    graph.options.chunk_size = request.chunk_size;
+    graph.options.strict_missing = request.strict_missing;
+    graph.options.outputs_anywhere = request.outputs_anywhere;
+    graph.options.output_dir = item.output_dir;
+    return graph;
+}
+
+} // namespace
+
+void check_batch(const BatchRequest& request, const std::vector<WorkItem>& items,
+                 const PluginRegistry& registry) {
+    // Every grid point with the first input: a misspelt sweep parameter or a value the block
+    // refuses fails here, at once, instead of in every run. Only the sweep is judged: when the
+    // graph is invalid without it too (a bad first input), the runs report that one by one.
+    if (request.sweeps.empty() || items.empty()) return;
+    auto valid = [&](const WorkItem& item, std::string* error) {
+        GraphRequest graph = item_graph(request, item);
+        graph.options.dry_run = true;
+        try {
+            prepare_graph_readonly(graph, registry);
+            return true;
+        } catch (const GraphError& e) {
+            if (error) *error = e.what();
+            return false;
+        }
+    };
+    WorkItem base = items.front();
+    base.sweep_values.clear();
+    if (!valid(base, nullptr)) return;
+    for (const WorkItem& item : items) {
+        if (item.input != items.front().input) continue;
+        std::string error;
+        if (valid(item, &error)) continue;
+        std::string point;
+        for (const auto& [p, v] : item.sweep_values)
+            point += (point.empty() ? "" : ", ") + p + "=" + v;
+        while (!error.empty() && error.back() == '\n') error.pop_back();
+        for (char& c : error)
+            if (c == '\n') c = ' '; // one line: usage errors are printed with escapes
+        throw BatchUsageError("the sweep makes the graph invalid at " + point +
+                              "; no run was started: " + error);
+    }
+}
+
 ItemResult run_item(const BatchRequest& request, const WorkItem& item,
                     const PluginRegistry& registry, const std::atomic<bool>* stop,
                     const std::function<void(std::uint64_t)>& on_samples) {
@@ -208,17 +262,7 @@ ItemResult run_item(const BatchRequest& request, const WorkItem& item,
     std::error_code ec;
     fs::remove(marker, ec); // incomplete until written again at the end
 
-    GraphRequest graph;
-    graph.graph = request.graph;
-    graph.includes = request.includes;
-    graph.options.overrides = request.overrides;
-    if (!item.input.empty())
-        graph.options.overrides.push_back(request.bind + "=" + fs::absolute(item.input).string());
-    for (const auto& [p, v] : item.sweep_values) graph.options.overrides.push_back(p + "=" + v);
-    graph.options.chunk_size = request.chunk_size;
-    graph.options.strict_missing = request.strict_missing;
-    graph.options.outputs_anywhere = request.outputs_anywhere;
-    graph.options.output_dir = item.output_dir;
+    const GraphRequest graph = item_graph(request, item);
 
     const auto start = std::chrono::steady_clock::now();
     std::uint64_t reported = 0;

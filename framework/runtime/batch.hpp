@@ -84,6 +84,11 @@ struct BatchProgress {
 };
 
 /// Runs every item on `request.threads` threads; results in item order.
+/// Validates the graph at every grid point (with the first input) before anything runs;
+/// BatchUsageError naming the point and the graph's located errors.
+void check_batch(const BatchRequest& request, const std::vector<WorkItem>& items,
+                 const PluginRegistry& registry);
+
 std::vector<ItemResult> run_batch(const BatchRequest& request, const std::vector<WorkItem>& items,
                                   const PluginRegistry& registry, const std::atomic<bool>* stop,
                                   BatchProgress& progress);

@@ -369,6 +369,49 @@ Value merged(const Value& base, const Value& update) {
     return Value(std::move(out), update.where());
 }
 
+// `value` with the element at `steps` (".key", "[i]", in any sequence) replaced by `leaf`;
+// `problem` says what does not exist (with the nearest key).
+Value replaced_inside(const Value& value, const std::string& steps, const Value& leaf,
+                      std::string& problem) {
+    if (steps.empty()) return leaf;
+    if (steps[0] == '[') {
+        const std::size_t close = steps.find(']');
+        std::size_t index = 0;
+        bool number = close != std::string::npos && close > 1;
+        for (std::size_t i = 1; number && i < close; ++i)
+            number = std::isdigit(static_cast<unsigned char>(steps[i])) != 0;
+        if (number) index = std::stoul(steps.substr(1, close - 1));
+        if (!number || !value.is_array() || index >= value.as_array().size()) {
+            problem = !number ? "'" + steps + "': an index is [0], [1], ..."
+                              : "no element " + steps.substr(0, close + 1) + " (" +
+                                    (value.is_array()
+                                         ? std::to_string(value.as_array().size()) + " elements"
+                                         : std::string("not an array")) +
+                                    ")";
+            return value;
+        }
+        Value::Array items = value.as_array();
+        items[index] = replaced_inside(items[index], steps.substr(close + 1), leaf, problem);
+        return Value(std::move(items), value.where());
+    }
+    const std::size_t start = steps[0] == '.' ? 1 : 0;
+    const std::size_t end = steps.find_first_of(".[", start);
+    const std::string key = steps.substr(start, end == std::string::npos ? end : end - start);
+    const std::string rest = end == std::string::npos ? std::string() : steps.substr(end);
+    if (!value.is_table() || !value.find(key)) {
+        std::vector<std::string> keys;
+        if (value.is_table())
+            for (const auto& [k, v] : value.as_table()) keys.push_back(k);
+        problem = "no key '" + key + "' here" +
+                  (keys.empty() ? std::string(" (not a table)") : "; " + suggestion(key, keys));
+        return value;
+    }
+    Value::Table fields = value.as_table();
+    for (auto& [k, v] : fields)
+        if (k == key) v = replaced_inside(v, rest, leaf, problem);
+    return Value(std::move(fields), value.where());
+}
+
 void merge_parameter(BlockEntry& entry, ParamEntry param) {
     for (ParamEntry& p : entry.params)
         if (p.name == param.name) {
@@ -496,7 +539,32 @@ void apply_overrides(GraphDocument& doc, const std::vector<std::string>& assignm
             continue;
         }
         std::error_code ec;
-        set_parameter(*entry, {param, where, value, true, fs::current_path(ec)});
+        const std::size_t nested = param.find_first_of(".[");
+        if (nested == std::string::npos) {
+            set_parameter(*entry, {param, where, value, true, fs::current_path(ec)});
+            continue;
+        }
+        // block.param.key[i].key...: one value inside a table parameter (a model's component).
+        const std::string head = param.substr(0, nested);
+        ParamEntry* existing = nullptr;
+        for (ParamEntry& p : entry->params)
+            if (p.name == head) existing = &p;
+        if (!existing) {
+            std::vector<std::string> names;
+            for (const ParamEntry& p : entry->params) names.push_back(p.name);
+            out.error(where,
+                      "block '" + block + "' sets no parameter '" + head + "' to set '" +
+                          param.substr(nested) + "' inside",
+                      suggestion(head, names));
+            continue;
+        }
+        std::string problem;
+        Value replaced = replaced_inside(existing->value, param.substr(nested), value, problem);
+        if (!problem.empty()) {
+            out.error(where, "--set " + path + ": " + problem);
+            continue;
+        }
+        existing->value = std::move(replaced);
     }
 }
 

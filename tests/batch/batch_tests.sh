@@ -58,6 +58,37 @@ max2=$(awk -F, -v c="$max_col" '$1 ~ /rec01/ && $2 == "2" && $3 == "true" { prin
 awk -v a="$max1" -v b="$max2" 'BEGIN { exit !(b > 1.99 * a && b < 2.01 * a) }' || fail "k=2 max ($max2) is not twice k=1 max ($max1)"
 [[ -f out2/rec01/k.k=-3_f.time=false/scaled.csv ]] || fail "grid folder missing"
 
+# 2b. Sweeps reach inside a model: an element of a component, and whole inline tables; a sweep
+# that names nothing is refused before any run starts (exit 2, no run folder), with the nearest key.
+cat >kf.toml <<'TOML'
+[graph]
+connections = ["src -> kf", "kf.signal -> st"]
+[blocks.src]
+type = "white_noise"
+std_dev = 1.0
+sample_rate_hz = 10.0
+samples = 2000
+seed = 1
+[blocks.kf]
+type = "kalman"
+outputs = ["signal"]
+model = { signal = [ { type = "random_walk", name = "rate", variance_per_step = 1e-6 } ], noise = [ { type = "white", variance = 1.0 } ] }
+[blocks.st]
+type = "stats"
+TOML
+"$sf" batch kf.toml --sweep 'kf.model.signal[0].variance_per_step=1e-6,1e-2' --out out_kf -q >/dev/null 2>&1 || fail "sweep of a model parameter failed"
+std_col=$(column_of st.std out_kf/summary.csv)
+std_small=$(awk -F, -v c="$std_col" '$2 == "1e-6" { print $c }' out_kf/summary.csv)
+std_large=$(awk -F, -v c="$std_col" '$2 == "1e-2" { print $c }' out_kf/summary.csv)
+awk -v a="$std_small" -v b="$std_large" 'BEGIN { exit !(b > 3 * a) }' || fail "a larger signal variance did not pass more noise ($std_small, $std_large)"
+"$sf" batch kf.toml --sweep 'kf.model={ signal = [ { type = "random_walk", variance_per_step = 1e-3 } ], noise = [ { type = "white", variance = 1.0 } ] },{ signal = [ { type = "random_walk", variance_per_step = 1e-5 } ], noise = [ { type = "white", variance = 1.0 } ] }' --out out_tables -q >/dev/null 2>&1 || fail "sweep of inline tables failed"
+[[ $(grep -c ',ok,' out_tables/summary.csv) -eq 2 ]] || fail "a sweep of two inline tables did not give two runs"
+"$sf" batch kf.toml --sweep 'kf.model.signal[0].variance_per_sep=1e-6,1e-4' --out out_bad -q >bad.log 2>&1
+rc=$?
+[[ $rc -eq 2 ]] || fail "a misspelt sweep exited $rc, not 2"
+[[ ! -e out_bad ]] || fail "a misspelt sweep started runs"
+grep -q "did you mean 'variance_per_step'" bad.log || fail "the misspelt sweep's message: $(cat bad.log)"
+
 # 3. kill -9 half way, then --resume: byte-identical, only the missing runs redone.
 for i in $(seq 1 12); do
   awk -v n=400000 -v k="$i" 'BEGIN { print "t,x"; for (j = 0; j < n; j++) printf "%d,%.6f\n", j, sin(j * 0.001 * k) }' >"in/big$(printf %02d "$i").csv"
