@@ -13,8 +13,7 @@ add_library(sensorflow_runtime STATIC
   output_commit.cpp
   session.cpp
   stale_outputs.cpp
-  batch.cpp
-  toml_value.cpp)
+  batch.cpp)
 add_library(sensorflow::runtime ALIAS sensorflow_runtime)
 target_include_directories(sensorflow_runtime PUBLIC ${PROJECT_SOURCE_DIR}/framework)
 find_package(Threads REQUIRED)

@@ -1,15 +1,11 @@
-// toml++ nodes to SDK values, keeping each value's file, line and column.
+// toml++ nodes to SDK values (the SDK's sensorflow/toml_value.hpp), under the runtime's names.
 #pragma once
 
-#include <sensorflow/value.hpp>
-
-#include <toml++/toml.h>
+#include <sensorflow/toml_value.hpp>
 
 namespace sensorflow::runtime {
 
-SourceLocation location_of(const toml::source_region& region, const std::string& file);
-
-/// Dates and times have no SDK kind: they come back as strings in their TOML spelling.
-Value to_value(const toml::node& node, const std::string& file);
+using sensorflow::location_of;
+using sensorflow::to_value;
 
 } // namespace sensorflow::runtime

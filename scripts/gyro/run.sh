@@ -88,6 +88,10 @@ step identify "^arma_fit '[a-z]+': (ARMA\(.*by|residuals)|^allan '[a-z]+': [a-z_
   --set "thermal.calibration=$out/gyro_calibration.toml" \
   --set "thermal_fast.calibration=$out/gyro_calibration.toml" \
   --set "thermal_unfiltered.calibration=$out/gyro_calibration.toml"
+step identify_ml "^model_fit '[a-z_]+': (the |log L|[a-z_.]+ = )" \
+  "$graphs/identify_ml.toml" "${identify_args[@]}" \
+  --set "thermal.calibration=$out/gyro_calibration.toml" \
+  --set "noise_fit.start_file=$out/gyro_allan_model.toml"
 step correct '^wrote ' "$graphs/correct.toml" "${correct_args[@]}" \
   --set "thermal.calibration=$out/gyro_calibration.toml" \
   --set "thermal_fast.calibration=$out/gyro_calibration.toml" \

@@ -101,9 +101,13 @@ fi
 for f in gyro_calibration.toml gyro_offset_calibration.toml gyro_offset_model.toml \
          gyro_adaptive_model.toml gyro_allan.csv gyro_corrected.csv gyro_smoothed.csv \
          raw_metrics.json lowpass_metrics.json thermal_metrics.json ekf_metrics.json \
-         adaptive_metrics.json kf_metrics.json smoother_metrics.json; do
+         adaptive_metrics.json kf_metrics.json smoother_metrics.json gyro_noise_model.toml; do
   [[ -s $work/a/$f ]] || fail "run.sh wrote no $f"
 done
+# The noise model by maximum likelihood from the Allan fit's start: which one, and why.
+grep -qE "model_fit 'noise_fit': the (fitted model is written|start model is kept)" "$work/a/identify_ml.log" \
+  || fail "identify_ml did not say which noise model it wrote"
+grep -q '^\[blocks.ekf.model\]' "$work/a/gyro_noise_model.toml" || fail "gyro_noise_model.toml is not the EKF's model"
 grep -q '^sensitivity = \[' "$work/a/gyro_calibration.toml" || fail "the rate-table calibration has no sensitivity"
 grep -q '^sensitivity = ' "$work/a/gyro_offset_calibration.toml" && fail "the at-rest calibration claims a sensitivity"
 grep -q 'type = "arma"' "$work/a/gyro_offset_model.toml" || fail "the offset model is not an arma component"

@@ -26,8 +26,10 @@
 #include <sensorflow/estimation/model_toml.hpp>
 #include <sensorflow/identification/quasi_newton.hpp>
 #include <sensorflow/sdk.hpp>
+#include <sensorflow/toml_value.hpp>
 
 #include <Eigen/Dense>
+#include <toml++/toml.h>
 
 #include <cmath>
 #include <limits>
@@ -53,11 +55,22 @@ public:
             .input("in", "the recording (e.g. a gyro at rest), uniformly sampled")
             .uniform_rate_only()
             .param(ParamSpec::table("model", "the model, with start values for the free "
-                                             "parameters (docs/models.md)")
-                       .require())
+                                             "parameters (docs/models.md)"))
+            .param(ParamSpec::input_file("start_file",
+                                         "instead of model: a parameter file holding it (the "
+                                         "allan sink's model file, say), [blocks.B.model]"))
+            .param(ParamSpec::string("start_block", "the block in start_file (default: its only "
+                                                    "one)"))
             .param(ParamSpec::strings("free", "the parameters to estimate, as component.key or "
-                                              "component.key[i]; the others stay fixed")
+                                              "component.key[i], or [\"all\"]: every variance, "
+                                              "sigma, density and time constant of the noise "
+                                              "components; the others stay fixed")
                        .require())
+            .param(ParamSpec::boolean("keep_start_if_worse",
+                                      "write the start model, with the reason, when the fit "
+                                      "does not converge or does not improve on it (instead of "
+                                      "failing)")
+                       .default_to(false))
             .param(ParamSpec::output_file("path", "parameter file to write the fitted model to "
                                                   "(needs target_block)"))
             .param(ParamSpec::string("target_block", "block instance the model file configures"))
@@ -80,23 +93,44 @@ public:
         unit_ = ctx.input(0).unit;
         name_ = ctx.instance_name();
         provenance_ = ctx.provenance();
-        model_ = p.value("model");
+        if (p.has("model") == p.has("start_file"))
+            throw ConfigError("model_fit needs exactly one of model and start_file",
+                              p.block_location(),
+                              "write the model here, or name the file that holds it");
+        model_ = p.has("model") ? p.value("model")
+                                : start_model(p.string("start_file"),
+                                              p.has("start_block") ? p.string("start_block") : "",
+                                              p.where("start_file"));
+        keep_start_ = p.boolean("keep_start_if_worse");
         const estimation::Model parsed = estimation::model_from_value(model_);
         if (parsed.measurement_size() != 1)
             throw ConfigError("model_fit takes one channel, the model has " +
                                   std::to_string(parsed.measurement_size()),
                               p.where("model"));
         parsed.validate(dt_);
+        std::vector<std::pair<std::string, SourceLocation>> addresses;
         for (const Value& v : p.value("free").as_array()) {
-            free_.push_back(free_parameter(model_, v.as_string(), v.where()));
+            if (v.as_string() != "all") {
+                addresses.emplace_back(v.as_string(), v.where());
+                continue;
+            }
+            for (const std::string& a : positive_parameters(model_))
+                addresses.emplace_back(a, v.where());
+        }
+        for (const auto& [address, where] : addresses) {
+            free_.push_back(free_parameter(model_, address, where));
             for (std::size_t i = 0; i + 1 < free_.size(); ++i)
                 if (free_[i].address == free_.back().address)
-                    throw ConfigError("'" + free_.back().address + "' is listed twice", v.where());
+                    throw ConfigError("'" + free_.back().address + "' is listed twice", where);
         }
         if (free_.empty())
             p.fail("free", "no free parameter", "list at least one, e.g. [\"white.variance\"]");
         max_samples_ = static_cast<std::uint64_t>(p.integer("max_fit_samples"));
         options_.max_iterations = static_cast<int>(p.integer("max_iterations"));
+        // The objective is log L per sample and the optimiser's default tolerance (1e-7 on its
+        // gradient) is kept: on a million samples it stops within ~0.1 log-likelihood units per
+        // parameter, a few percent of a standard error; tighter, a parameter the data do not
+        // determine keeps BFGS wandering along its flat direction for every iteration allowed.
         target_param_ = p.string("target_param");
         if (p.has("path")) {
             if (!p.has("target_block"))
@@ -121,6 +155,28 @@ public:
     void finish(FinishContext& ctx) override;
 
 private:
+    // The model table of [blocks.<block>.model] in a parameter file, with its file positions.
+    static Value start_model(const std::string& file, const std::string& block,
+                             const SourceLocation& named_at) {
+        toml::table doc;
+        try {
+            doc = toml::parse_file(file);
+        } catch (const toml::parse_error& e) {
+            throw ConfigError(std::string(e.description()), location_of(e.source(), file));
+        } catch (const std::exception& e) {
+            throw ConfigError("cannot read '" + file + "': " + e.what(), named_at);
+        }
+        const toml::table* blocks = doc["blocks"].as_table();
+        if (!blocks || blocks->empty() || (block.empty() && blocks->size() != 1))
+            throw ConfigError("'" + file + "' must hold one [blocks.NAME.model] table", named_at,
+                              "say which block with start_block");
+        const std::string name = block.empty() ? std::string(blocks->begin()->first.str()) : block;
+        const toml::node* b = blocks->get(name);
+        const toml::node* model = b && b->is_table() ? b->as_table()->get("model") : nullptr;
+        if (!model || !model->is_table())
+            throw ConfigError("'" + file + "' has no [blocks." + name + ".model] table", named_at);
+        return to_value(*model, file);
+    }
     Value model_at(const Eigen::VectorXd& u) const {
         Value m = model_;
         for (std::size_t i = 0; i < free_.size(); ++i)
@@ -136,6 +192,7 @@ private:
     Value model_;
     std::vector<FreeParameter> free_;
     std::uint64_t max_samples_ = 0;
+    bool keep_start_ = false;
     MinimizeOptions options_;
     SampleSpill spill_;
     std::optional<OutputFile> file_;
@@ -183,7 +240,7 @@ inline void ModelFitSink::finish(FinishContext& ctx) {
         return -log_likelihood(model_at(u)).first / scale;
     };
     const MinimizeResult r = minimize_bfgs(objective, u0, options_);
-    if (!r.converged)
+    if (!r.converged && !keep_start_)
         throw ProcessingError(who + ": the likelihood's maximum was not reached in " +
                               std::to_string(r.iterations) + " iterations (log L per sample " +
                               real_text(-r.value) +
@@ -241,8 +298,23 @@ inline void ModelFitSink::finish(FinishContext& ctx) {
                                 std::to_string(r.iterations) + " BFGS iterations";
     ctx.print(who + ": " + summary);
     comments.push_back(summary);
+    // Which model is written, and why.
+    const bool better = r.converged && llf >= start_llf;
+    std::string choice;
+    if (better)
+        choice = "the fitted model is written: its log L is higher than the start model's by " +
+                 real_text(llf - start_llf) + " (the same components and parameters)";
+    else
+        choice = "the start model is kept: " +
+                 std::string(r.converged ? "the fit does not improve on it"
+                                         : "the fit did not converge in " +
+                                               std::to_string(r.iterations) + " iterations");
+    ctx.report("fitted_model_written", better ? 1.0 : 0.0);
+    ctx.print(who + ": " + choice);
+    comments.push_back(choice);
+    if (!better && !keep_start_) throw ProcessingError(who + ": " + choice + "; nothing written");
     if (!file_) return;
-    const Value fitted = model_at(r.x);
+    const Value fitted = better ? model_at(r.x) : model_;
     try {
         estimation::model_from_value(fitted).validate(dt_);
     } catch (const Error& e) {

@@ -130,6 +130,23 @@ inline FreeParameter free_parameter(const Value& model, const std::string& addre
     return f;
 }
 
+/// The addresses of every positive parameter (variance, sigma, q, tau_s...) written in the
+/// model's noise components: what `free = ["all"]` estimates.
+inline std::vector<std::string> positive_parameters(const Value& model) {
+    std::vector<std::string> out;
+    const Value* noise = model.find("noise");
+    for (const auto& [name, c] : detail_model_parameters::named_components(model)) {
+        bool in_noise = false;
+        if (noise && noise->is_array())
+            for (const Value& item : noise->as_array()) in_noise = in_noise || &item == c;
+        if (!in_noise) continue;
+        for (const auto& [key, v] : c->as_table())
+            if (v.is_number() && detail_model_parameters::positive_key(key))
+                out.push_back(name + "." + key);
+    }
+    return out;
+}
+
 /// A copy of `model` with `parameter` set to `value`.
 inline Value with_parameter(const Value& model, const FreeParameter& parameter, double value) {
     const auto components = detail_model_parameters::named_components(model);

@@ -1,15 +1,25 @@
-#include "runtime/toml_value.hpp"
+// toml++ nodes to SDK values, keeping each value's file, line and column: how the runtime reads
+// graph files, and how a block reads a parameter file someone else wrote (a model an
+// identification sink wrote, say) so that its errors point into that file. Needs toml++
+// (Debian libtomlplusplus-dev) on the include path; nothing else in the SDK does.
+#pragma once
+
+#include <sensorflow/value.hpp>
+
+#include <toml++/toml.h>
 
 #include <sstream>
+#include <string>
 
-namespace sensorflow::runtime {
+namespace sensorflow {
 
-SourceLocation location_of(const toml::source_region& region, const std::string& file) {
+inline SourceLocation location_of(const toml::source_region& region, const std::string& file) {
     return {file, static_cast<std::uint32_t>(region.begin.line),
             static_cast<std::uint32_t>(region.begin.column)};
 }
 
-Value to_value(const toml::node& node, const std::string& file) {
+/// Dates and times have no SDK kind: they come back as strings in their TOML spelling.
+inline Value to_value(const toml::node& node, const std::string& file) {
     const SourceLocation where = location_of(node.source(), file);
     switch (node.type()) {
     case toml::node_type::boolean:
@@ -44,4 +54,4 @@ Value to_value(const toml::node& node, const std::string& file) {
     }
 }
 
-} // namespace sensorflow::runtime
+} // namespace sensorflow
