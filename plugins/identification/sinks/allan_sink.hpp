@@ -9,9 +9,9 @@
 // 32 MiB with the default max_cluster_size = 2^19 (87 min at 100 Hz; every octave of 8 h at
 // 100 Hz), whatever the recording's length. When the stream's length is known beforehand, m_max
 // is also capped at length / min_disjoint_clusters, so short records use a small ring.
-// Confidence intervals, EDF and the noise fit are the analysis library's (allan_deviation.hpp,
-// equivalent_dof.hpp, allan_noise_fit.hpp), applied to the accumulated curve exactly as
-// allan_deviation() applies them.
+// Confidence intervals, EDF, the noise fit and its bootstrap are the analysis library's
+// (allan_deviation.hpp, equivalent_dof.hpp, allan_noise_fit.hpp, allan_noise_bootstrap.hpp),
+// applied to the accumulated curve exactly as allan_deviation() applies them.
 #pragma once
 
 #include "kalibr_export.hpp"
@@ -59,8 +59,15 @@ public:
                    "quantization as arma ma = [-1] (Q^2 fs^2), rate ramp as a ramp of slope R "
                    "with the sign of the recording's least-squares trend; bias "
                    "instability (flicker) has no finite state model and is left out (fit a "
-                   "Gauss-Markov hump instead). Constant or too-short records, infinite samples "
-                   "and "
+                   "Gauss-Markov hump instead). Uncertainty: every fitted term gets a standard "
+                   "error from `bootstrap` records drawn from the fitted model and fitted again "
+                   "(the curve's points share their samples, so a least-squares covariance "
+                   "would claim too much), and is flagged when at a bound (dropped, or a "
+                   "correlation time at the end of its scan) or not identifiable (standard "
+                   "error above the value, or dropped in a quarter of the records); the "
+                   "weights are capped by the model discrepancy the curve's scatter does not "
+                   "explain. export_path: the angle and rate random walks as Kalibr and "
+                   "imu_utils read them. Constant or too-short records, infinite samples and "
                    "non-finite fits are errors; then no file is written.")
             .on_missing(MissingPolicy::skip,
                         "every cluster whose span (2m samples, 3m for mdev and hdev) holds a "
