@@ -221,7 +221,8 @@ TEST_CASE("allan: noise terms of a simulated 24 h static gyro within 10%, model 
         const auto o =
             run_graph(allan_graph(src, "grid = \"per_decade\"\npoints_per_decade = 8\n"
                                        "terms = [\"angle_random_walk\", \"rate_random_walk\"]\n"
-                                       "gauss_markov = true\nmodel_path = \"model.toml\"\n"
+                                       "gauss_markov = true\nbootstrap = 0\nmodel_path = "
+                                       "\"model.toml\"\n"
                                        "target_block = \"gyro\""),
                       {}, 0, false, dir);
         REQUIRE_MESSAGE((o.valid && o.error.empty()), (o.error + o.diagnostics.format()));

@@ -143,7 +143,7 @@ TEST_CASE("arma_fit: bad input is a clear error and writes nothing") {
         const auto o =
             run_graph(arma_graph("type = \"csv_source\"\npath = \"data.csv\"\ncolumns = [\"x\"]\n"
                                  "sample_rate_hz = 10.0\nmissing = \"keep\"",
-                                 "path = \"m.toml\"\ntarget_block = \"kf\""),
+                                 "path = \"m.toml\"\ntarget_block = \"kf\"\nmax_p = 2\nmax_q = 1"),
                       {}, 0, false, dir);
         // Fitted on the longest stretch without a missing sample: samples 124 .. 499.
         REQUIRE_MESSAGE(o.error.empty(), o.error);
@@ -153,10 +153,11 @@ TEST_CASE("arma_fit: bad input is a clear error and writes nothing") {
         for (int i = 124; i < 500; ++i)
             tail += std::to_string(std::sin(i * 0.3) + 0.01 * (i % 7)) + "\n";
         write_file(dir / "data.csv", tail);
-        const auto t = run_graph(arma_graph("type = \"csv_source\"\npath = \"data.csv\"\n"
-                                            "columns = [\"x\"]\nsample_rate_hz = 10.0",
-                                            "path = \"t.toml\"\ntarget_block = \"kf\""),
-                                 {}, 0, false, dir);
+        const auto t =
+            run_graph(arma_graph("type = \"csv_source\"\npath = \"data.csv\"\n"
+                                 "columns = [\"x\"]\nsample_rate_hz = 10.0",
+                                 "path = \"t.toml\"\ntarget_block = \"kf\"\nmax_p = 2\nmax_q = 1"),
+                      {}, 0, false, dir);
         REQUIRE_MESSAGE(t.error.empty(), t.error);
         CHECK(figure(o.result, "fit", "sigma2") == figure(t.result, "fit", "sigma2"));
         CHECK(figure(o.result, "fit", "log_likelihood") ==

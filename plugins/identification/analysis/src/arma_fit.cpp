@@ -189,10 +189,13 @@ ArmaFit fit_arma(std::span<const double> x_in, unsigned p, unsigned q,
     if (p > 0 && q > 0 && is_stationary(fit.start.coefficients.ar))
         starts.push_back(
             unconstrained_start({fit.start.coefficients.ar, std::vector<double>(q, 0.0)}, p, q));
-    // Mixed models of higher order have several maxima more often: a few more starts drawn
-    // inside the admissible region (partial autocorrelations in (-0.9, 0.9)), seeded by the
-    // order so that the fit is reproducible.
-    if (p > 0 && q > 0 && p + q >= 3) {
+    const std::size_t deterministic_starts = starts.size();
+    // Mixed models of higher order on short records have several maxima more often: a few more
+    // starts drawn inside the admissible region (partial autocorrelations in (-0.9, 0.9)),
+    // seeded by the order so that the fit is reproducible. On long records Hannan-Rissanen,
+    // a consistent estimator, starts in the global maximum's basin, and each start costs a
+    // pass per likelihood evaluation: no random starts there.
+    if (p > 0 && q > 0 && p + q >= 3 && x.size() <= options.random_start_max_samples) {
         std::mt19937_64 rng(1000003ull * p + q);
         const double edge = 0.9 / std::sqrt(1.0 - 0.9 * 0.9); // u of pacf 0.9
         std::uniform_real_distribution<double> pacf(-edge, edge);
@@ -204,14 +207,20 @@ ArmaFit fit_arma(std::span<const double> x_in, unsigned p, unsigned q,
     }
     std::optional<MinimizeResult> best;
     MinimizeResult last;
-    for (Eigen::VectorXd start : starts) {
+    for (std::size_t s = 0; s < starts.size(); ++s) {
+        Eigen::VectorXd start = starts[s];
         if (with_mean) {
             start.conservativeResize(p + q + 1);
             start(p + q) = 0.0;
         }
         ++fit.starts;
+        // A random start explores: a fifth of the iterations, enough to converge in a basin
+        // (tens of iterations) but not to crawl along a ridge for the whole budget.
+        MinimizeOptions optimizer = options.optimizer;
+        if (s >= deterministic_starts)
+            optimizer.max_iterations = std::max(20, optimizer.max_iterations / 5);
         try {
-            last = minimize_bfgs(objective, start, options.optimizer);
+            last = minimize_bfgs(objective, start, optimizer);
         } catch (const Error&) {
             continue; // not finite at this start: the others remain
         }

@@ -50,8 +50,9 @@ struct ArmaFitOptions {
     unsigned removed_parameters = 0;
     std::size_t whiteness_lags = 0; ///< 0: whiteness_diagnostics' default
     /// Further starts, drawn at random inside the admissible region, for mixed models with
-    /// p + q >= 3 (see ArmaFit::starts).
+    /// p + q >= 3 on records of at most random_start_max_samples (see ArmaFit::starts).
     unsigned random_starts = 6;
+    std::size_t random_start_max_samples = 2000;
     MinimizeOptions optimizer;
 };
 
