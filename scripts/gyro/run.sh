@@ -53,11 +53,13 @@ out=$(cd "$out" && pwd)
 
 calibrate_args=()
 identify_args=()
+identify_bootstrap=()
 smooth_args=()
 correct_args=(--set "gyro.seed=$seed")
 if $quick; then
   calibrate_args=(--set rest.ramp_s=120 --set table.ramp_s=120 --set table.step_time_s=120)
   identify_args=(--set gyro.duration_s=600)
+  identify_bootstrap=(--set allan.bootstrap=10)
   correct_args+=(--set gyro.duration_s=60 --set gyro.step_time_s=30)
   for m in raw_metrics lowpass_metrics thermal_metrics ekf_metrics adaptive_metrics kf_metrics; do
     correct_args+=(--set "$m.window_s=5" --set "$m.transient_s=5" --set "$m.lead_s=5"
@@ -84,7 +86,7 @@ step() {
 step calibrate '^polyfit:|^(offset|scale)_fit\.(offset|sensitivity)_[0-9] ' \
   "$graphs/calibrate.toml" "${calibrate_args[@]}"
 step identify "^arma_fit '[a-z]+': (ARMA\(.*by|residuals)|^allan '[a-z]+': [a-z_]+ (=|sigma)" \
-  "$graphs/identify.toml" "${identify_args[@]}" \
+  "$graphs/identify.toml" "${identify_args[@]}" "${identify_bootstrap[@]}" \
   --set "thermal.calibration=$out/gyro_calibration.toml" \
   --set "thermal_fast.calibration=$out/gyro_calibration.toml" \
   --set "thermal_unfiltered.calibration=$out/gyro_calibration.toml"
