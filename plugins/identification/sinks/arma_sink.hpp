@@ -168,15 +168,7 @@ public:
         if (!p.has("path") && !p.has("validate_with"))
             throw ConfigError("the arma sink has nothing to do", p.block_location(),
                               "give path (fit and write a model) and/or validate_with");
-        if (p.has("path")) {
-            if (!p.has("target_block"))
-                p.fail("path", "a model file needs target_block",
-                       "add target_block = \"<the estimator's instance name>\"");
-            target_block_ = p.string("target_block");
-            file_.emplace();
-            file_->reset(p.string("path"));
-            OutputFile::check_writable(file_->target(), p.where("path"));
-        }
+        open_model_output(p, "path", file_, target_block_);
         if (p.has("validate_with")) {
             const std::string vb = p.has("validate_block") ? p.string("validate_block") : "";
             const std::string vc =

@@ -132,15 +132,7 @@ public:
         // parameter, a few percent of a standard error; tighter, a parameter the data do not
         // determine keeps BFGS wandering along its flat direction for every iteration allowed.
         target_param_ = p.string("target_param");
-        if (p.has("path")) {
-            if (!p.has("target_block"))
-                p.fail("path", "a model file needs target_block",
-                       "add target_block = \"<the estimator's instance name>\"");
-            target_block_ = p.string("target_block");
-            file_.emplace();
-            file_->reset(p.string("path"));
-            OutputFile::check_writable(file_->target(), p.where("path"));
-        }
+        open_model_output(p, "path", file_, target_block_);
         if (!ctx.dry_run()) spill_.open(ctx.scratch_dir());
     }
 

@@ -11,6 +11,7 @@
 
 #include <cctype>
 #include <cmath>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,21 @@ inline void check_target(const Parameters& p, const char* block_key, const char*
     if (!bare_key(p.string(param_key)))
         p.fail(param_key,
                "'" + p.string(param_key) + "' is not a parameter name (letters, digits, _ and -)");
+}
+
+/// Opens `file` for the model file a sink writes at `path_key`, when given: it needs
+/// target_block (ConfigError at the path otherwise), whose value goes to `target_block`; checked
+/// writable now.
+inline void open_model_output(const Parameters& p, const char* path_key,
+                              std::optional<OutputFile>& file, std::string& target_block) {
+    if (!p.has(path_key)) return;
+    if (!p.has("target_block"))
+        p.fail(path_key, "a model file needs target_block",
+               "add target_block = \"<the estimator's instance name>\"");
+    target_block = p.string("target_block");
+    file.emplace();
+    file->reset(p.string(path_key));
+    OutputFile::check_writable(file->target(), p.where(path_key));
 }
 
 inline std::string real_text(double v) {
