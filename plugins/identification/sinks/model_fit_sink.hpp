@@ -12,10 +12,11 @@
 // (more than 30 e-folds below its start) is reported as at its bound: the data do not support
 // that component.
 //
-// Memory: the samples are spilled to the run's scratch folder and every likelihood evaluation
-// streams them back in chunks of 65536, so a recording of any length needs the filter's state
-// only; time: one filter pass per evaluation, about 10 per BFGS iteration and 2 k^2 for the
-// Hessian. `max_fit_samples` bounds it (the first ones).
+// Memory: the samples are spilled to the run's scratch folder; a record of up to 2^23 samples
+// (64 MiB) is read back once and held, a longer one is streamed back in chunks of 65536 for
+// every likelihood evaluation, so a recording of any length needs at most that; time: one filter
+// pass per evaluation, about 10 per BFGS iteration and 2 k^2 for the Hessian. `max_fit_samples`
+// bounds it (the first ones).
 #pragma once
 
 #include "model_fragment.hpp"
@@ -178,6 +179,12 @@ private:
     }
     // log L and the observed samples; -inf where the model is not admissible.
     std::pair<double, std::size_t> log_likelihood(const Value& model);
+    std::uint64_t fit_samples() const {
+        return max_samples_ ? std::min<std::uint64_t>(max_samples_, spill_.size()) : spill_.size();
+    }
+    // Records up to this many samples (64 MiB) are read back once and kept for every
+    // evaluation; longer ones are streamed from the spill file each time (bounded memory).
+    static constexpr std::uint64_t in_memory_limit = std::uint64_t{1} << 23;
 
     double dt_ = 1.0;
     std::string unit_, name_, provenance_, target_block_, target_param_;
@@ -187,6 +194,7 @@ private:
     bool keep_start_ = false;
     MinimizeOptions options_;
     SampleSpill spill_;
+    std::vector<double> held_;
     std::optional<OutputFile> file_;
 };
 
@@ -194,13 +202,16 @@ inline std::pair<double, std::size_t> ModelFitSink::log_likelihood(const Value& 
     try {
         const estimation::Model m = estimation::model_from_value(model);
         auto filter = estimation::make_filter(m, {.dt = dt_});
-        const std::uint64_t total =
-            max_samples_ ? std::min<std::uint64_t>(max_samples_, spill_.size()) : spill_.size();
-        for (std::uint64_t first = 0; first < total;) {
-            const std::uint64_t n = std::min<std::uint64_t>(65536, total - first);
-            const std::vector<double> z = spill_.read(n, first);
-            filter->run(z);
-            first += n;
+        const std::uint64_t total = fit_samples();
+        if (total <= in_memory_limit) {
+            if (held_.size() != total) held_ = spill_.read(total, 0); // once, the first time
+            filter->run(held_);
+        } else {
+            for (std::uint64_t first = 0; first < total;) {
+                const std::uint64_t n = std::min<std::uint64_t>(65536, total - first);
+                filter->run(spill_.read(n, first));
+                first += n;
+            }
         }
         const estimation::FilterTotals t = filter->totals();
         if (!std::isfinite(t.log_likelihood))
