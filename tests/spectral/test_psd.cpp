@@ -134,7 +134,7 @@ TEST_CASE("psd: a segment with a missing sample is left out; too short a record 
 }
 
 TEST_CASE("psd on the real MPU6050 at rest: the noise density agrees with the Allan fit's angle "
-          "random walk on every axis") {
+          "random walk and the maximum-likelihood model on every axis") {
     // graphs/identification/mpu6050_static_noise.toml: measured 0.0193 / 0.0140 / 0.0158
     // deg/s/sqrt(Hz) from the PSD against 0.0172 / 0.0128 / 0.0153 from the Allan fit.
     const auto dir = temp_folder();
@@ -150,5 +150,19 @@ TEST_CASE("psd on the real MPU6050 at rest: the noise density agrees with the Al
         CHECK(std::abs(psd / allan - 1.0) < 0.15);
         CHECK(figure(o.result, "allan[" + axis + "]", "angle_random_walk_determined") == 1.0);
         CHECK(std::filesystem::exists(dir / ("mpu6050_static_psd." + axis + ".csv")));
+        // model_fit on the same record: white noise plus an AR(1), phi 0.62-0.64 on every axis
+        // (a corner near fs (1 - phi) / (2 pi) = 6 Hz, where the PSD rolls off); its density
+        // below the corner, 2 var / (fs (1 - phi)^2) + 2 white / fs, measured 1.26-1.35 times
+        // the PSD's median over 0.2-4 Hz (the AR(1) shape is not the PSD's exact one).
+        const std::string ml = "ml[" + axis + "]";
+        const double phi = figure(o.result, ml, "colour.ar[0]");
+        CHECK(phi > 0.55);
+        CHECK(phi < 0.75);
+        const double low =
+            2.0 * figure(o.result, ml, "colour.variance") / (100.0 * (1.0 - phi) * (1.0 - phi)) +
+            2.0 * figure(o.result, ml, "arw.variance") / 100.0;
+        const double ratio = low / figure(o.result, "psd[" + axis + "]", "white_psd");
+        CHECK(ratio > 0.8);
+        CHECK(ratio < 1.6);
     }
 }
