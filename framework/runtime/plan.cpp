@@ -781,7 +781,7 @@ private:
         };
         std::unique_ptr<Block> instance;
         try {
-            instance = block.registered->registration.create();
+            instance = block.registered->create();
             instance->start(ctx);
         } catch (const ConfigError& e) {
             for (const ConfigError& p : ContextAccess::problems(ctx)) report(p);

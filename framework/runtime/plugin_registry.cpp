@@ -81,7 +81,7 @@ void PluginRegistry::load_file(const fs::path& file) {
                 continue;
             }
             info.block_types.push_back(type);
-            blocks_.emplace(type, RegisteredBlock{std::move(spec), reg, file});
+            blocks_.emplace(type, RegisteredBlock{std::move(spec), reg, file, {}});
         }
     } catch (const std::exception& e) {
         failed_.push_back({file, std::string("its block declarations failed: ") + e.what()});
@@ -89,6 +89,23 @@ void PluginRegistry::load_file(const fs::path& file) {
     }
     loaded_.push_back(std::move(info));
     libraries_.push_back(std::move(library));
+}
+
+void PluginRegistry::add_local(BlockSpec spec, std::function<std::unique_ptr<Block>()> make,
+                               const std::string& origin) {
+    add_missing_data_parameter(spec);
+    const std::string type = spec.type;
+    if (auto it = blocks_.find(type); it != blocks_.end()) {
+        conflicts_.push_back({type, it->second.file, origin});
+        return;
+    }
+    blocks_.emplace(type, RegisteredBlock{std::move(spec), {}, origin, std::move(make)});
+}
+
+void PluginRegistry::remove_local(std::string_view type) {
+    auto it = blocks_.find(std::string(type));
+    // The entry is kept (a node keeps its address), so plans made before it stay valid.
+    if (it != blocks_.end() && it->second.make_local) retired_.push_back(blocks_.extract(it));
 }
 
 const RegisteredBlock* PluginRegistry::find(std::string_view type) const {
@@ -121,6 +138,12 @@ std::vector<fs::path> default_plugin_path() {
         path.push_back(beside.lexically_normal());
     else
         path.push_back(SENSORFLOW_INSTALLED_PLUGIN_DIR);
+    for (fs::path& folder : plugin_path_from_environment()) path.push_back(std::move(folder));
+    return path;
+}
+
+std::vector<fs::path> plugin_path_from_environment() {
+    std::vector<fs::path> path;
     if (const char* env = std::getenv("SENSORFLOW_PLUGIN_PATH")) {
         std::string_view list(env);
         while (!list.empty()) {

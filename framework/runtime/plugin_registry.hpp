@@ -9,6 +9,7 @@
 #include <boost/dll/shared_library.hpp>
 
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -32,6 +33,12 @@ struct RegisteredBlock {
     BlockSpec spec;
     BlockRegistration registration;
     std::filesystem::path file;
+    /// Blocks added in process (add_local) are made by this instead of registration.create.
+    std::function<std::unique_ptr<Block>()> make_local;
+
+    std::unique_ptr<Block> create() const {
+        return make_local ? make_local() : registration.create();
+    }
 };
 
 struct TypeConflict {
@@ -48,6 +55,16 @@ public:
     /// A folder (its libsensorflow_*.so files) or one library file. Missing folders are skipped
     /// silently only when `optional` is set; otherwise they are recorded as failures.
     void load(const std::filesystem::path& path, bool optional = false);
+
+    /// A block type defined by the program that hosts the runtime rather than by a plugin file
+    /// (the Python module's array inputs, outputs and Python-written blocks). `origin` is shown
+    /// where a plugin file would be. A type already declared is a conflict, as between plugins.
+    void add_local(BlockSpec spec, std::function<std::unique_ptr<Block>()> make,
+                   const std::string& origin);
+
+    /// Forgets a type added by add_local (a Python block class defined again); plans made
+    /// before keep working.
+    void remove_local(std::string_view type);
 
     const RegisteredBlock* find(std::string_view type) const;
     std::vector<std::string> block_types() const;
@@ -66,6 +83,7 @@ private:
     std::vector<std::unique_ptr<boost::dll::shared_library>> libraries_;
     std::vector<std::filesystem::path> seen_;
     std::map<std::string, RegisteredBlock> blocks_;
+    std::vector<std::map<std::string, RegisteredBlock>::node_type> retired_;
     std::vector<LoadedPlugin> loaded_;
     std::vector<FailedPlugin> failed_;
     std::vector<TypeConflict> conflicts_;
@@ -74,5 +92,8 @@ private:
 /// The default search path, in order: the plugin folder of the installation this executable
 /// belongs to (build tree or install prefix), then each folder of SENSORFLOW_PLUGIN_PATH.
 std::vector<std::filesystem::path> default_plugin_path();
+
+/// The folders of SENSORFLOW_PLUGIN_PATH (colon-separated), in order.
+std::vector<std::filesystem::path> plugin_path_from_environment();
 
 } // namespace sensorflow::runtime

@@ -47,13 +47,16 @@ Diagnostics with_prerequisite(const Diagnostics& problems, const std::string& pr
 
 Plan prepare(const GraphRequest& request, PluginRegistry* loader, const PluginRegistry& registry) {
     Diagnostics problems;
-    GraphDocument document = load_graph_document(request.graph, problems);
+    GraphDocument document = request.text
+                                 ? parse_graph_document(*request.text, request.graph, problems)
+                                 : load_graph_document(request.graph, problems);
     if (!problems.empty())
         throw GraphError(std::move(problems)); // unreadable file: nothing else to check
     const std::string prerequisite = document.prerequisite;
     apply_includes(document, request.includes, problems);
     apply_overrides(document, request.options.overrides, problems);
     if (loader) load_document_plugins(document, *loader, request.graph_plugins, problems);
+    if (request.edit) request.edit(document, problems);
     // Override and plugin problems are reported together with everything the planner finds.
     std::optional<Plan> plan;
     try {

@@ -5,6 +5,9 @@
 #include "runtime/plugin_registry.hpp"
 
 #include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
 #include <vector>
 
 namespace sensorflow::runtime {
@@ -16,6 +19,13 @@ struct GraphRequest {
     /// Load the libraries a graph's plugin_path names (a graph file is then code); false
     /// refuses them with a located error (--no-graph-plugins, for graphs from strangers).
     bool graph_plugins = true;
+    /// The graph's text, when it comes from a program rather than a file; `graph` then names it
+    /// in messages, and relative paths in it are relative to `graph`'s folder.
+    std::optional<std::string> text;
+    /// Applied after includes and overrides, before planning: a program that hosts the runtime
+    /// rewires the graph here (the Python module puts array inputs and outputs in); problems go to
+    /// the Diagnostics and are reported with the planner's.
+    std::function<void(GraphDocument&, Diagnostics&)> edit;
 };
 
 /// Loads the default search path and then `extra` folders or files (--plugin-path).
