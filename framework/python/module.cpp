@@ -286,6 +286,10 @@ struct PendingSignal {
         stop = true;
     }
     [[noreturn]] void raise() {
+        if (!type) { // stopped inside a Python block, whose exception was a KeyboardInterrupt
+            PyErr_SetNone(PyExc_KeyboardInterrupt);
+            throw py::error_already_set();
+        }
         PyErr_Restore(type.release().ptr(), value.release().ptr(), trace.release().ptr());
         throw py::error_already_set();
     }

@@ -2,6 +2,8 @@
 
 #include "spec_dict.hpp"
 
+#include "runtime/executor.hpp"
+
 #include <pybind11/numpy.h>
 
 namespace py = pybind11;
@@ -25,9 +27,11 @@ py::dict stream_fields(const StreamInfo& s) {
     return d;
 }
 
-// A numpy array on the runtime's buffer: its owner is a capsule that frees nothing.
+// A numpy array on the runtime's buffer: its owner is a capsule that frees nothing (valid for
+// the call only, as the block's documentation says).
 py::array view(const double* data, std::size_t size, bool writable) {
-    static const py::capsule no_owner(static_cast<void*>(nullptr), [](void*) {});
+    static int marker = 0;
+    const py::capsule no_owner(&marker, [](void*) {});
     py::array_t<double> a({size}, {sizeof(double)}, data, no_owner);
     if (!writable)
         py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
@@ -95,6 +99,8 @@ void PythonBlock::process(ProcessContext& ctx) {
     try {
         instance_.attr("process")(inputs, outputs);
     } catch (py::error_already_set& e) {
+        // Ctrl-C while the block's Python code ran: the run stops, as between chunks.
+        if (e.matches(PyExc_KeyboardInterrupt)) throw runtime::Interrupted();
         throw ProcessingError("from sample " + std::to_string(inputs_ ? ctx.in_position(0) : 0) +
                               ": " + python_message(e));
     }

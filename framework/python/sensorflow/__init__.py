@@ -283,7 +283,8 @@ class Graph:
                   **options: Any) -> "Graph":
         """A graph given as TOML text; ``name`` is what messages call it, and relative input
         paths in it are relative to ``base_dir``. Options as for load()."""
-        g = cls.load(os.path.join(os.fspath(base_dir), name), **options)
+        base = os.fspath(base_dir)
+        g = cls.load(name if base == "." else os.path.join(base, name), **options)
         g._source.text = text
         return g
 
