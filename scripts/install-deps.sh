@@ -9,6 +9,9 @@ packages=(
   libfftw3-dev pkg-config  # the spectral plugin's Welch PSD (double-precision FFTs of any length)
   libopenmpi-dev openmpi-bin
   python3-matplotlib   # scripts/gyro/figures.py (the gyro chain's figures, checked by its test)
+  python3-dev pybind11-dev python3-numpy  # the Python module (framework/python)
+  python3-pytest       # its tests (tests/python)
+  python3-scipy python3-statsmodels  # examples/python/gyro_chain.py compares with them (tested)
   graphviz             # `sensorflow dot GRAPH | dot -Tsvg` (README); the CLI test reads the output back
 )
 missing=()

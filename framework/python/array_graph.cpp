@@ -98,7 +98,7 @@ void replace_source(rt::GraphDocument& doc, ArrayInputRequest& request, Bindings
         layout.ports[0].name = used.empty() || used[0].empty() ? "out" : used[0];
     }
     take_defaults(*block, layout);
-    if (layout.sample_rate_hz <= 0.0)
+    if (layout.sample_rate_hz == 0.0)
         out.error(block->where, "'" + request.block + "': the arrays' sample rate is not known",
                   "give it: run(..., sample_rate_hz=...), or timestamps: time=...");
 

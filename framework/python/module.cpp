@@ -216,7 +216,8 @@ py::dict output_dict(const std::string& name, Capture& capture) {
     Capture::Taken taken = capture.take();
     py::dict d;
     d["name"] = name;
-    if (taken.channels.size() == 1) {
+    // A scalar stream is (N,); a multichannel one (N, C), even with one channel.
+    if (taken.channels.size() == 1 && (streams.empty() || streams[0].channel.empty())) {
         d["data"] = to_numpy(std::move(taken.channels[0]));
     } else {
         const std::size_t n = taken.channels.empty() ? 0 : taken.channels[0].size();

@@ -76,6 +76,13 @@ def test_multichannel_arrays_match_per_axis_runs():
         one = g.run(inputs={"imu": {"gyro": gyro[:, axis], "temperature": temperature}},
                     outputs=["lp.out"])
         assert np.array_equal(one["lp.out"], r["lp.out"][:, axis])
+    # one channel of a multichannel stream stays two-dimensional; a reversed view reads in place
+    one = g.run(inputs={"imu": {"gyro": gyro[::-1, :1], "temperature": temperature}},
+                outputs=["lp.out"])
+    assert one["lp.out"].shape == (5000, 1)
+    assert np.array_equal(one["lp.out"][:, 0], g.run(
+        inputs={"imu": {"gyro": gyro[::-1, 0].copy(), "temperature": temperature}},
+        outputs=["lp.out"])["lp.out"])
     # a strided view and integer samples are read as they are
     as_int = (gyro * 1000).astype(np.int16)
     r16 = g.run(inputs={"imu": {"gyro": as_int[:, ::2], "temperature": temperature}},
@@ -136,6 +143,14 @@ def test_what_run_is_asked_is_checked_too():
         g.run(inputs={"lp": np.zeros(10)}, sample_rate_hz=1.0)
     with pytest.raises(TypeError, match="cannot be a stream"):
         g.run(inputs={"imu": {"gyro": np.array(["a"]), "temperature": np.zeros(1)}})
+    with pytest.raises(ValueError, match="has no channels"):
+        g.run(inputs={"imu": {"gyro": np.zeros((3, 0)), "temperature": np.zeros(3)}})
+    with pytest.raises(ValueError, match="a rate is positive"):
+        g.run(inputs={"imu": {"gyro": np.zeros(3), "temperature": np.zeros(3)}},
+              sample_rate_hz=-1.0)
+    with pytest.raises(sf.GraphError, match="asked for twice"):
+        g.run(inputs={"imu": {"gyro": np.zeros(3), "temperature": np.zeros(3)}},
+              outputs=["lp", "lp"])
     with pytest.raises(ValueError, match="differ in length"):
         g.run(inputs={"imu": {"gyro": np.zeros(3), "temperature": np.zeros(4)}})
 

@@ -129,6 +129,15 @@ def _per_block(value: Any, block: str, blocks: Sequence[str], what: str) -> Any:
     return value
 
 
+def _checked_rate(rate: Any, block: str) -> Optional[float]:
+    if rate is None:
+        return None
+    rate = float(rate)
+    if not math.isfinite(rate) or rate <= 0:
+        raise ValueError(f"sample_rate_hz for '{block}': {rate} Hz; a rate is positive")
+    return rate
+
+
 def _checked_time(t: Any, block: str, n: int) -> np.ndarray:
     t = np.asarray(t, dtype=float)
     if t.ndim != 1 or len(t) != n:
@@ -153,6 +162,9 @@ def _port_arrays(block: str, data: Any) -> Dict[str, np.ndarray]:
         if a.dtype.kind not in "fiu":
             raise TypeError(f"inputs['{block}']{'.' + port if port else ''}: an array of "
                             f"{a.dtype} cannot be a stream; use floats or integers")
+        if a.ndim == 2 and a.shape[1] == 0:
+            raise ValueError(f"inputs['{block}']{'.' + port if port else ''}: an array of "
+                             f"shape {a.shape} has no channels")
         if a.ndim not in (1, 2):
             raise ValueError(f"inputs['{block}']{'.' + port if port else ''}: a stream is "
                              f"(samples,) or (samples, channels), not {a.shape}")
@@ -200,7 +212,7 @@ def _input_requests(inputs: Mapping[str, Any], sample_rate_hz: Any, time: Any, u
             p["array"] = a
             ports.append(p)
             kept.append(a)
-        rate = _per_block(sample_rate_hz, block, blocks_fed, "sample_rate_hz")
+        rate = _checked_rate(_per_block(sample_rate_hz, block, blocks_fed, "sample_rate_hz"), block)
         t = _per_block(time, block, blocks_fed, "time")
         start = 0.0
         if t is not None:
@@ -210,8 +222,7 @@ def _input_requests(inputs: Mapping[str, Any], sample_rate_hz: Any, time: Any, u
             if rate is None and n > 1:
                 rate = 1.0 / float(np.median(np.diff(t)))
         requests.append({"block": block, "ports": _scalar_ports_first(ports), "time": t,
-                         "sample_rate_hz": None if rate is None else float(rate),
-                         "start_time_s": start})
+                         "sample_rate_hz": rate, "start_time_s": start})
     return requests, kept
 
 
@@ -337,11 +348,11 @@ class Graph:
             ports = shape if isinstance(shape, Mapping) else {"": shape}
             reqs = [_port_request(block, port, None if int(c) == 1 else int(c), units,
                                   channels, list(inputs)) for port, c in ports.items()]
-            rate = _per_block(sample_rate_hz, block, list(inputs), "sample_rate_hz")
+            rate = _checked_rate(_per_block(sample_rate_hz, block, list(inputs),
+                                            "sample_rate_hz"), block)
             requests.append({"block": block, "ports": _scalar_ports_first(reqs),
                              "time": np.zeros(0) if timed else None,
-                             "sample_rate_hz": None if rate is None else float(rate),
-                             "start_time_s": 0.0})
+                             "sample_rate_hz": rate, "start_time_s": 0.0})
         return Stream(_native.Stream(self._source, requests, list(outputs)),
                       [(r["block"], [p["name"] for p in r["ports"]]) for r in requests], timed)
 
