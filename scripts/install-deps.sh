@@ -7,6 +7,8 @@ packages=(
   libtomlplusplus-dev doctest-dev libcli11-dev
   nlohmann-json3-dev   # every JSON output (sensorflow/json.hpp)
   libfftw3-dev pkg-config  # the spectral plugin's Welch PSD (double-precision FFTs of any length)
+  libzmq3-dev cppzmq-dev  # the live plugin's ZeroMQ source and sink
+  python3-zmq          # tests/live talks ZeroMQ to them
   libopenmpi-dev openmpi-bin
   python3-matplotlib   # scripts/gyro/figures.py (the gyro chain's figures, checked by its test)
   python3-dev pybind11-dev python3-numpy  # the Python module (framework/python)

@@ -22,5 +22,12 @@ function(sensorflow_add_test name)
   set_tests_properties(${name} PROPERTIES WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endfunction()
 
+# Tests written in Python (pytest) run with Debian's interpreter, where python3-pytest and the
+# other python3-* packages the tests use are installed.
+find_program(SENSORFLOW_TEST_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT SENSORFLOW_TEST_PYTHON)
+  find_program(SENSORFLOW_TEST_PYTHON NAMES python3 REQUIRED)
+endif()
+
 # Each subfolder holds the tests of one part of the project.
 sensorflow_add_subfolders()

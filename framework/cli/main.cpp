@@ -17,6 +17,7 @@
 #include <CLI/CLI.hpp>
 
 #include <csignal>
+#include <cstdio>
 #include <fstream>
 #include <iostream>
 
@@ -85,14 +86,31 @@ void print_missing_data(const rt::RunResult& result) {
         for (const std::string& line : r.lines()) std::cerr << "  " << line << "\n";
 }
 
-void print_reports(const rt::RunResult& result) {
+void print_reports(const rt::RunResult& result, std::ostream& out) {
     for (const rt::BlockReport& r : result.reports) {
-        for (const std::string& line : r.lines) std::cout << line << "\n";
+        for (const std::string& line : r.lines) out << line << "\n";
         for (const sensorflow::Figure& f : r.figures)
-            std::cout << r.block << "." << f.name << " = "
-                      << sensorflow::detail::format_real(f.value)
-                      << (f.unit.empty() ? "" : " " + f.unit) << "\n";
+            out << r.block << "." << f.name << " = " << sensorflow::detail::format_real(f.value)
+                << (f.unit.empty() ? "" : " " + f.unit) << "\n";
     }
+}
+
+void print_latency(const rt::RunResult& result, std::ostream& out) {
+    char line[200];
+    out << "latency from a source's hand-over to the end of each block (us):\n";
+    for (const rt::LatencyReport& l : result.latency) {
+        std::snprintf(line, sizeof line, "  %-28s calls %10llu  p50 %9.1f  p99 %9.1f  max %9.1f\n",
+                      l.block.c_str(), static_cast<unsigned long long>(l.calls), l.p50_us, l.p99_us,
+                      l.max_us);
+        out << line;
+    }
+}
+
+// A block that writes its samples to standard output (stdout_sink) keeps it for them.
+bool writes_standard_output(const rt::Plan& plan) {
+    for (const rt::PlannedBlock& b : plan.blocks)
+        if (b.spec().writes_stdout) return true;
+    return false;
 }
 
 } // namespace
@@ -137,6 +155,10 @@ int run_command(int argc, char** argv) {
     add_graph_options(*run, run_opts);
     run->add_flag("--dry-run", dry_run, "Check and print the resolved plan; run nothing");
     run->add_flag("--quiet,-q", quiet, "Print no figures");
+    bool realtime = false;
+    run->add_flag("--realtime", realtime,
+                  "Measure every block's latency, from a source's hand-over of a sample to the "
+                  "block's end (a sink's: end to end), and print percentiles");
 
     auto* validate = app.add_subcommand("validate", "Check a graph and print its resolved plan");
     add_graph_options(*validate, validate_opts);
@@ -233,9 +255,17 @@ int run_command(int argc, char** argv) {
             rt::Plan plan = rt::prepare_graph(request_from(run_opts, false), registry);
             rt::ExecutionHooks hooks;
             hooks.stop = &stop_requested;
+            hooks.measure_latency = realtime;
             const rt::RunResult result = rt::execute(plan, hooks);
-            if (!quiet) print_reports(result);
+            std::ostream& report = writes_standard_output(plan) ? std::cerr : std::cout;
+            if (!quiet) print_reports(result, report);
             print_missing_data(result);
+            if (realtime) print_latency(result, report);
+            if (result.stopped) {
+                std::cerr << "interrupted: the live inputs were ended, every block finished, "
+                             "and every output holds what was processed\n";
+                return interrupted;
+            }
             return ok;
         }
     } catch (...) {

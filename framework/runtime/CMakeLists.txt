@@ -3,6 +3,7 @@
 add_library(sensorflow_runtime STATIC
   diagnostics.cpp
   executor.cpp
+  latency.cpp
   missing_data.cpp
   graph_document.cpp
   nearest_name.cpp

@@ -15,6 +15,7 @@ public:
         std::vector<std::vector<StreamInfo>> outputs;
         std::size_t chunk_size;
         bool dry_run;
+        bool live;
         std::filesystem::path scratch_dir;
         std::string provenance;
     };
@@ -26,6 +27,7 @@ public:
         ctx.outputs_ = std::move(s.outputs);
         ctx.chunk_size_ = s.chunk_size;
         ctx.dry_run_ = s.dry_run;
+        ctx.live_ = s.live;
         ctx.scratch_dir_ = std::move(s.scratch_dir);
         ctx.provenance_ = std::move(s.provenance);
     }

@@ -140,6 +140,7 @@ public:
                     total_known_ = false;
             }
         }
+        if (hooks.measure_latency) latency_.enable(buffers_.size(), nodes_.size());
         edge_cache_.resize(plan.edges.size());
         edge_buffer_.resize(plan.edges.size());
         for (std::size_t e = 0; e < plan.edges.size(); ++e)
@@ -151,20 +152,30 @@ public:
         std::size_t remaining = nodes_.size();
         std::size_t rounds = 0;
         while (remaining > 0) {
-            if (hooks_.stop && hooks_.stop->load(std::memory_order_relaxed)) throw Interrupted();
+            if (hooks_.stop && hooks_.stop->load(std::memory_order_relaxed) && !result_.stopped) {
+                if (!plan_.live) throw Interrupted();
+                remaining -= end_sources(); // a live run keeps what it has: the rest finishes
+            }
             bool progress = false;
             for (std::size_t b = 0; b < nodes_.size(); ++b) {
                 if (nodes_[b].done) continue;
                 progress = step(b) || progress;
                 if (nodes_[b].done) --remaining;
             }
-            if (!progress && remaining > 0 && !spill_waiting_branch()) stalled();
+            // A live source may have had nothing yet: that is waiting, not a stall.
+            if (!progress && remaining > 0 && !live_source_waiting() && !spill_waiting_branch())
+                stalled();
             if (hooks_.progress && (++rounds % 16 == 0 || remaining == 0))
                 hooks_.progress(result_.source_samples,
                                 total_known_ ? std::optional(total_) : std::nullopt);
         }
         report_missing_data();
         report_spills();
+        if (latency_.enabled()) {
+            std::vector<std::string> names;
+            for (const Node& n : nodes_) names.push_back(n.planned->name);
+            result_.latency = latency_.reports(names);
+        }
         // Every block finished: only now do outputs appear under their names.
         publish_outputs(published_);
         return std::move(result_);
@@ -212,6 +223,8 @@ private:
         for (std::size_t edge : buf.readers) keep_from = std::min(keep_from, read_pos_[edge]);
         const std::size_t drop =
             keep_from > buf.base ? static_cast<std::size_t>(keep_from - buf.base) : 0;
+        if (latency_.enabled())
+            latency_.trim(static_cast<std::size_t>(&buf - buffers_.data()), keep_from);
         if (drop > 0) {
             const std::size_t left = buf.size - drop;
             if (left > 0) {
@@ -320,7 +333,15 @@ private:
         ContextAccess::clear_finished(n.ctx);
         ContextAccess::set_end_of_input(n.ctx, false);
         n.planned->block->process(n.ctx);
+        const std::vector<std::uint64_t> before =
+            latency_.enabled() ? output_positions(n) : std::vector<std::uint64_t>();
         commit_outputs(n, room);
+        if (latency_.enabled()) { // the samples arrive now, as the source hands them over
+            const auto now = LatencyTracker::Clock::now();
+            for (std::size_t p = 0; p < n.outputs.size(); ++p)
+                if (buffers_[n.outputs[p]].end_position() > before[p])
+                    latency_.stamp(n.outputs[p], before[p], now);
+        }
         std::size_t produced = 0;
         for (std::size_t p = 0; p < n.outputs.size(); ++p)
             produced = std::max(produced, ContextAccess::produced(n.ctx, p));
@@ -379,10 +400,14 @@ private:
         bind_outputs(n, out_count, variable);
         ContextAccess::set_end_of_input(n.ctx, end);
         ContextAccess::clear_finished(n.ctx);
+        const auto arrived = latency_.enabled() && count > 0 ? oldest_arrival(n) : std::nullopt;
         n.planned->block->process(n.ctx);
         remember_held(n);
         if (!variable) carry_timestamps(n, count, out_count);
+        const std::vector<std::uint64_t> before =
+            arrived ? output_positions(n) : std::vector<std::uint64_t>();
         commit_outputs(n, out_count);
+        record_latency(static_cast<std::size_t>(&n - nodes_.data()), arrived, before);
         for (std::size_t edge : n.input_edges)
             if (edge != none) read_pos_[edge] += count;
         n.consumed_total += count;
@@ -429,9 +454,13 @@ private:
         bind_outputs(n, out_count, true);
         ContextAccess::set_end_of_input(n.ctx, all_ended);
         ContextAccess::clear_finished(n.ctx);
+        const auto arrived = latency_.enabled() && any_data ? oldest_arrival(n) : std::nullopt;
         n.planned->block->process(n.ctx);
         remember_held(n);
+        const std::vector<std::uint64_t> before =
+            arrived ? output_positions(n) : std::vector<std::uint64_t>();
         commit_outputs(n, out_count);
+        record_latency(static_cast<std::size_t>(&n - nodes_.data()), arrived, before);
         std::size_t consumed = 0, produced = 0;
         for (std::size_t p = 0; p < n.input_edges.size(); ++p) {
             const std::size_t edge = n.input_edges[p];
@@ -690,6 +719,51 @@ private:
         }
     }
 
+    // A stop request in a live graph: every source ends here, the blocks downstream finish
+    // with what they were given. Returns how many sources it finished.
+    std::size_t end_sources() {
+        result_.stopped = true;
+        std::size_t ended = 0;
+        for (Node& n : nodes_)
+            if (!n.done && n.input_edges.empty()) {
+                finish(n);
+                ++ended;
+            }
+        return ended;
+    }
+
+    bool live_source_waiting() const {
+        for (const Node& n : nodes_)
+            if (!n.done && n.input_edges.empty() && n.planned->spec().live) return true;
+        return false;
+    }
+
+    // Latency: the oldest arrival among the samples a block is about to be given.
+    std::optional<LatencyTracker::Clock::time_point> oldest_arrival(const Node& n) const {
+        std::optional<LatencyTracker::Clock::time_point> oldest;
+        for (std::size_t edge : n.input_edges) {
+            if (edge == none) continue;
+            const auto a = latency_.arrival(edge_buffer_[edge], read_pos_[edge]);
+            if (a && (!oldest || *a < *oldest)) oldest = a;
+        }
+        return oldest;
+    }
+    std::vector<std::uint64_t> output_positions(const Node& n) const {
+        std::vector<std::uint64_t> at;
+        for (std::size_t buf : n.outputs) at.push_back(buffers_[buf].end_position());
+        return at;
+    }
+    // After a call: its latency, and its new outputs carry the arrival they came from.
+    void record_latency(std::size_t b, std::optional<LatencyTracker::Clock::time_point> arrived,
+                        const std::vector<std::uint64_t>& before) {
+        if (!arrived) return;
+        const Node& n = nodes_[b];
+        latency_.record(b, *arrived, LatencyTracker::Clock::now());
+        for (std::size_t p = 0; p < n.outputs.size(); ++p)
+            if (buffers_[n.outputs[p]].end_position() > before[p])
+                latency_.stamp(n.outputs[p], before[p], *arrived);
+    }
+
     [[noreturn]] void stalled() {
         std::string waiting;
         for (const Node& n : nodes_)
@@ -700,6 +774,7 @@ private:
 
     Plan& plan_;
     const ExecutionHooks& hooks_;
+    LatencyTracker latency_;
     std::size_t chunk_ = default_chunk_size;
     std::vector<Node> nodes_;
     std::vector<PortBuffer> buffers_;

@@ -7,6 +7,7 @@
 // bit-identical for any chunk size.
 #pragma once
 
+#include "runtime/latency.hpp"
 #include "runtime/missing_data.hpp"
 #include "runtime/plan.hpp"
 
@@ -31,14 +32,22 @@ struct RunResult {
     std::vector<MissingDataReport> missing;
     /// What the runtime did that a user should know (a branch spilled to disk), one line each.
     std::vector<std::string> notes;
+    /// ExecutionHooks::measure_latency: per block, from a source's hand-over to the block's end.
+    std::vector<LatencyReport> latency;
+    /// A stop request ended a live graph's inputs; every block then finished and its outputs
+    /// were written.
+    bool stopped = false;
 };
 
 struct ExecutionHooks {
     /// Called every few chunks with samples produced by the sources so far and, when every
     /// source knows its length, the total.
     std::function<void(std::uint64_t done, std::optional<std::uint64_t> total)> progress;
-    /// Checked between chunks; when set, the run stops with an Interrupted error.
+    /// Checked between chunks; when set, the run stops with an Interrupted error, or, in a live
+    /// graph (Plan::live), its sources end and the run finishes normally (RunResult::stopped).
     const std::atomic<bool>* stop = nullptr;
+    /// Measure every block's latency (RunResult::latency): `sensorflow run --realtime`.
+    bool measure_latency = false;
 };
 
 class Interrupted : public Error {

@@ -12,6 +12,7 @@
 #include <boost/graph/strong_components.hpp>
 #include <boost/graph/topological_sort.hpp>
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
@@ -774,7 +775,7 @@ private:
         ContextAccess::setup(ctx,
                              {&*params, name, inputs, connected,
                               initial_outputs(block, inputs, instance_channels), plan_.chunk_size,
-                              options_.dry_run, plan_.scratch_dir, plan_.provenance});
+                              options_.dry_run, plan_.live, plan_.scratch_dir, plan_.provenance});
         auto report = [&](const ConfigError& e) {
             out_.error(e.where().known() ? e.where() : block.entry->where,
                        "'" + block.entry->name + "': " + e.what(), e.hint());
@@ -873,6 +874,8 @@ Plan build_plan(GraphDocument document, const PluginRegistry& registry,
     plan.provenance = make_provenance(document, candidates, order, options);
     plan.strict_missing = options.strict_missing || document.strict_missing;
     plan.scratch_dir = scratch_folder(options, out);
+    plan.live = std::any_of(candidates.begin(), candidates.end(),
+                            [](const Candidate& c) { return c.registered->spec.live; });
     BlockStarter starter{plan, candidates, edges, options, out};
     for (std::size_t c : order) starter.start(c);
     if (!out.empty()) throw GraphError(std::move(out));

@@ -73,6 +73,9 @@ struct Plan {
     std::string provenance;            ///< one line of JSON
     bool strict_missing = false;       ///< --strict or graph.strict_missing
     std::filesystem::path scratch_dir; ///< where blocks and the executor spill to disk
+    /// A live source feeds the graph: a stop request ends the live inputs and the run finishes
+    /// (outputs written), instead of failing with nothing kept.
+    bool live = false;
 };
 
 /// Checks everything, reporting all errors at once through GraphError.

@@ -1,8 +1,12 @@
 // `csv_sink`: writes aligned streams as CSV columns, named after its input ports (and channels).
-// The file appears only when the run completes (written to a temporary, renamed at the end).
+// The file appears only when the run completes (written to a temporary, renamed at the end);
+// in a live graph it grows under its name, flushed every call.
 #pragma once
 
+#include <sensorflow/sample_rows.hpp>
 #include <sensorflow/sdk.hpp>
+
+#include <utility>
 
 namespace sensorflow::sinks {
 
@@ -30,46 +34,20 @@ public:
         const Parameters& p = ctx.params();
         file_.reset(p.string("path"));
         OutputFile::check_writable(file_.target(), p.where("path"));
-        with_time_ = p.boolean("time");
-        rate_ = ctx.input(0).sample_rate_hz;
-        t0_ = ctx.input(0).start_time_s;
-        std::string header = with_time_ ? "time_s" : "";
-        const std::vector<std::string> names = p.strings("columns");
-        for (std::size_t port = 0; port < names.size(); ++port)
-            for (std::size_t c = 0; c < ctx.input_channels(port); ++c) {
-                const std::string& channel = ctx.input(port, c).channel;
-                header += (header.empty() ? "" : ",") + names[port];
-                if (ctx.input_channels(port) > 1)
-                    header += "_" + (channel.empty() ? std::to_string(c) : channel);
-                columns_.push_back({port, c});
-            }
-        header_ = header + "\n";
-        inputs_.resize(columns_.size());
-        empty_missing_ = p.string("missing_as") == "empty";
+        // A live graph's data cannot be read again: its file grows under its name as they come.
+        if (ctx.live()) file_.make_progressive();
+        rows_.start(ctx, p.strings("columns"),
+                    {.format = SampleRows::Format::csv,
+                     .time = p.boolean("time"),
+                     .missing_as_empty = p.string("missing_as") == "empty"});
+        header_ = rows_.header();
     }
     void process(ProcessContext& ctx) override {
-        if (!header_.empty()) {
-            file_.write(header_);
-            header_.clear();
-        }
-        const std::size_t n = ctx.in(0).size(), columns = columns_.size();
-        const auto time = ctx.in_time(0);
-        for (std::size_t c = 0; c < columns; ++c)
-            inputs_[c] = ctx.in(columns_[c].first, columns_[c].second);
-        for (std::size_t i = 0; i < n; ++i) {
-            if (with_time_) {
-                file_.write_number(time.empty()
-                                       ? t0_ + static_cast<double>(ctx.in_position(0) + i) / rate_
-                                       : time[i]);
-                if (columns) file_.write(",");
-            }
-            for (std::size_t c = 0; c < columns; ++c) {
-                if (c) file_.write(",");
-                const double v = inputs_[c][i];
-                if (!(empty_missing_ && is_missing(v))) file_.write_number(v);
-            }
-            file_.write("\n");
-        }
+        text_.clear();
+        if (!header_.empty()) text_ = std::exchange(header_, {});
+        rows_.append(ctx, 0, ctx.in(0).size(), text_);
+        file_.write(text_);
+        if (file_.progressive()) file_.flush();
     }
     void finish(FinishContext& ctx) override {
         if (!header_.empty()) file_.write(header_);
@@ -79,11 +57,8 @@ public:
 
 private:
     OutputFile file_;
-    std::string header_;
-    bool with_time_ = true, empty_missing_ = false;
-    double rate_ = 1.0, t0_ = 0.0;
-    std::vector<std::pair<std::size_t, std::size_t>> columns_; // port, channel
-    std::vector<std::span<const double>> inputs_;
+    SampleRows rows_;
+    std::string header_, text_;
 };
 
 } // namespace sensorflow::sinks

@@ -74,6 +74,10 @@ public:
     std::size_t chunk_size() const { return chunk_size_; }
     /// True when the graph is only validated or planned: open no file, allocate nothing large.
     bool dry_run() const { return dry_run_; }
+    /// True when the graph reads a live source: its data cannot be read again, so a sink writes
+    /// its file progressively under its name (OutputFile::make_progressive) and flushes what
+    /// each call brought, and a stopped run still finishes every block.
+    bool live() const { return live_; }
     /// A folder for spilling whole-record state (smoothers, zero-phase filters).
     const std::filesystem::path& scratch_dir() const { return scratch_dir_; }
     /// One line of JSON describing the run (graph hash, parameters, version), for outputs to carry.
@@ -96,6 +100,7 @@ private:
     RateChange rate_change_{};
     std::size_t chunk_size_ = 0;
     bool dry_run_ = false;
+    bool live_ = false;
     std::filesystem::path scratch_dir_;
     std::string provenance_;
     std::vector<ConfigError> problems_;

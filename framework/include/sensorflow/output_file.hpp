@@ -29,9 +29,21 @@
 #include <sys/stat.h>
 #include <system_error>
 #include <unistd.h>
+#include <utility>
 #include <vector>
 
 namespace sensorflow {
+
+/// Appends the shortest text that reads back to the same double ("nan" for a missing sample).
+inline void append_number(std::string& out, double v) {
+    if (std::isnan(v)) {
+        out += "nan";
+        return;
+    }
+    char buf[32];
+    const auto res = std::to_chars(buf, buf + sizeof buf, v);
+    out.append(buf, res.ptr);
+}
 
 class OutputFile {
 public:
@@ -86,12 +98,26 @@ public:
     const std::filesystem::path& target() const { return target_; }
     bool is_open() const { return fd_ >= 0; }
 
+    /// A live run's file (StartContext::live): written under its own name from the first
+    /// write, replacing what was there, so that what flush() wrote is there whatever ends the
+    /// run (the end of the input, Ctrl-C, a failure). commit() then only syncs and closes it.
+    void make_progressive() { progressive_ = true; }
+    bool progressive() const { return progressive_; }
+    /// Writes what is buffered to the file now.
+    void flush() { flush_buffer(); }
+
     /// Creates missing folders and the temporary. Called lazily by write().
     void open() {
         namespace fs = std::filesystem;
         std::error_code ec;
         const fs::path dir = folder();
         fs::create_directories(dir, ec);
+        if (progressive_) {
+            fd_ = ::open(target_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+            if (fd_ < 0)
+                throw Error("cannot create '" + target_.string() + "': " + std::strerror(errno));
+            return;
+        }
 #ifdef O_TMPFILE
         if (::access("/proc/self/fd", X_OK) == 0) {
             fd_ = ::open(dir.c_str(), O_TMPFILE | O_WRONLY | O_CLOEXEC, 0666);
@@ -114,13 +140,7 @@ public:
     }
     /// Shortest text that reads back to the same double (NaN as "nan").
     void write_number(double v) {
-        char buf[32];
-        if (std::isnan(v)) {
-            buffer_ += "nan";
-            return;
-        }
-        auto res = std::to_chars(buf, buf + sizeof buf, v);
-        buffer_.append(buf, res.ptr);
+        append_number(buffer_, v);
     }
     void write_bytes(const void* data, std::size_t size) {
         write(std::string_view(static_cast<const char*>(data), size));
@@ -145,6 +165,7 @@ public:
         std::size_t done = 0;
         for (; done < files.size(); ++done) {
             OutputFile& f = *files[done];
+            if (f.progressive_) continue; // already under its name
             if (::rename(f.staged_.c_str(), f.target_.c_str()) != 0) {
                 const std::string reason = std::strerror(errno);
                 std::string kept; // previous versions that could not be put back
@@ -163,8 +184,17 @@ public:
         }
     }
 
-    /// Drops everything written so far.
+    /// Drops everything written so far (a progressive file keeps what it has, buffer included).
     void discard() noexcept {
+        if (progressive_ && fd_ >= 0) { // best effort: the run is ending anyway
+            std::size_t written = 0;
+            while (written < buffer_.size()) {
+                const ssize_t n = ::write(fd_, buffer_.data() + written, buffer_.size() - written);
+                if (n < 0 && errno == EINTR) continue;
+                if (n <= 0) break;
+                written += static_cast<std::size_t>(n);
+            }
+        }
         if (fd_ >= 0) ::close(fd_);
         fd_ = -1;
         for (std::filesystem::path* p : {&temp_, &staged_, &previous_})
@@ -223,6 +253,11 @@ private:
         if (fd_ < 0) open();
         flush_buffer();
         if (::fsync(fd_) != 0) fail_io("write");
+        if (progressive_) {
+            const int fd = std::exchange(fd_, -1);
+            if (::close(fd) != 0) fail_io("close");
+            return;
+        }
         staged_ = folder() / unique_name("staged");
         if (temp_.empty()) {
             const std::string proc = "/proc/self/fd/" + std::to_string(fd_);
@@ -245,6 +280,7 @@ private:
 
     // A hard link to the target's current contents, for restore_previous().
     void keep_previous() {
+        if (progressive_) return;
         struct stat st {};
         if (::lstat(target_.c_str(), &st) != 0) return; // nothing there yet
         if (S_ISDIR(st.st_mode)) return;                // the rename will refuse it
@@ -290,6 +326,7 @@ private:
 
     std::filesystem::path target_, temp_, staged_, previous_;
     int fd_ = -1;
+    bool progressive_ = false;
     std::string buffer_;
 };
 

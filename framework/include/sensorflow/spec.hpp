@@ -148,6 +148,13 @@ public:
     /// whose value lists what the port's channels are (a CSV source's grouped columns). The block
     /// gives each its channel count with StartContext::set_output_channels.
     std::string output_groups_param;
+    /// A source whose data arrive as they are measured (a pipe, a socket, a serial port): a call
+    /// may produce nothing yet (it waits at most about 100 ms for data, so a stop request is seen
+    /// soon), and a graph with one is live (StartContext::live).
+    bool live = false;
+    /// Writes its samples to standard output (stdout_sink): the command prints its figures to
+    /// standard error instead, so the data stay clean.
+    bool writes_stdout = false;
     bool changes_rate = false;     ///< may call StartContext::set_rate_change
     bool needs_uniform_rate = false; ///< refuses irregular (timestamped) input streams
     /// What the block does with missing (NaN) input samples (sensorflow/missing.hpp). Every block
@@ -210,6 +217,8 @@ public:
         output_groups_param = std::move(param);
         return std::move(*this);
     }
+    BlockSpec&& live_source() && { live = true; return std::move(*this); }
+    BlockSpec&& writes_standard_output() && { writes_stdout = true; return std::move(*this); }
     BlockSpec&& rate_changing() && { changes_rate = true; return std::move(*this); }
     BlockSpec&& uniform_rate_only() && { needs_uniform_rate = true; return std::move(*this); }
     BlockSpec&& on_missing(MissingPolicy policy, std::string what_it_does) && {
