@@ -8,6 +8,8 @@ packages=(
   nlohmann-json3-dev   # every JSON output (sensorflow/json.hpp)
   libfftw3-dev pkg-config  # the spectral plugin's Welch PSD (double-precision FFTs of any length)
   libzmq3-dev cppzmq-dev  # the live plugin's ZeroMQ source and sink
+  libhdf5-dev libmatio-dev  # hdf5_source/hdf5_sink and mat_source (MATLAB v4, v5/v7, v7.3)
+  python3-h5py         # tests/formats reads hdf5_sink's files back with it
   python3-zmq          # tests/live talks ZeroMQ to them
   libopenmpi-dev openmpi-bin
   python3-matplotlib   # scripts/gyro/figures.py (the gyro chain's figures, checked by its test)

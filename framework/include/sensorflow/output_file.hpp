@@ -106,6 +106,28 @@ public:
     /// Writes what is buffered to the file now.
     void flush() { flush_buffer(); }
 
+    /// For a library that writes the file itself, by name (HDF5): the path to give it, a
+    /// hidden temporary beside the target (the target itself for a progressive file). The
+    /// library's handle must be closed before the file is committed.
+    const std::filesystem::path& named_path() {
+        named_ = true;
+        if (progressive_) return target_;
+        if (temp_.empty()) {
+            namespace fs = std::filesystem;
+            std::error_code ec;
+            fs::create_directories(folder(), ec);
+            temp_ = folder() / unique_name("partial");
+            fd_ = ::open(temp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+            if (fd_ < 0) {
+                const std::string reason = std::strerror(errno);
+                temp_.clear();
+                throw Error("cannot create a file in '" + folder().string() + "' for '" +
+                            target_.string() + "': " + reason);
+            }
+        }
+        return temp_;
+    }
+
     /// Creates missing folders and the temporary. Called lazily by write().
     void open() {
         namespace fs = std::filesystem;
@@ -113,7 +135,9 @@ public:
         const fs::path dir = folder();
         fs::create_directories(dir, ec);
         if (progressive_) {
-            fd_ = ::open(target_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+            // A library wrote a named progressive file itself: it is only opened to sync it.
+            const int flags = named_ ? O_WRONLY : O_WRONLY | O_CREAT | O_TRUNC;
+            fd_ = ::open(target_.c_str(), flags | O_CLOEXEC, 0666);
             if (fd_ < 0)
                 throw Error("cannot create '" + target_.string() + "': " + std::strerror(errno));
             return;
@@ -326,7 +350,7 @@ private:
 
     std::filesystem::path target_, temp_, staged_, previous_;
     int fd_ = -1;
-    bool progressive_ = false;
+    bool progressive_ = false, named_ = false;
     std::string buffer_;
 };
 

@@ -1,0 +1,3 @@
+#include "mat_source.hpp"
+
+SENSORFLOW_PLUGIN("matlab", sensorflow::block<sensorflow::matlab::MatSource>())
