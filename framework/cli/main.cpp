@@ -71,6 +71,7 @@ rt::GraphRequest request_from(const CommonOptions& o, bool dry_run) {
     r.options.chunk_size = o.chunk_size;
     r.options.output_dir = o.output_dir;
     r.options.dry_run = dry_run;
+    r.options.stop_check = [] { return stop_requested.load(); };
     r.options.strict_missing = o.strict;
     r.options.outputs_anywhere = o.outputs_anywhere;
     return r;

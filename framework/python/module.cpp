@@ -321,18 +321,39 @@ struct GraphSource {
     }
 };
 
+// Plans with the interpreter's lock released: a live source waits in its start() for its first
+// sample, and asks (stop_requested) whether Ctrl-C came meanwhile.
 ArrayRun prepare(const GraphSource& source, const py::list& inputs,
                  const std::vector<std::string>& outputs, bool dry_run,
                  std::shared_ptr<PushedChunks> pushed = nullptr) {
     std::vector<ArrayInputRequest> requests;
     for (std::size_t k = 0; k < inputs.size(); ++k)
         requests.push_back(input_request(inputs[k].cast<py::dict>(), pushed, k));
-    try {
-        return prepare_array_run(source.request(dry_run), loaded_registry(), std::move(requests),
-                                 outputs);
-    } catch (const rt::GraphError& e) {
-        raise_graph_error(e);
+    PendingSignal signal;
+    rt::GraphRequest request = source.request(dry_run);
+    request.options.stop_check = [&signal] {
+        py::gil_scoped_acquire gil;
+        signal.check();
+        return signal.stop.load();
+    };
+    std::optional<ArrayRun> prepared;
+    std::optional<rt::GraphError> graph_error;
+    std::exception_ptr failure;
+    {
+        py::gil_scoped_release unlocked;
+        try {
+            prepared.emplace(prepare_array_run(std::move(request), loaded_registry(),
+                                               std::move(requests), outputs));
+        } catch (const rt::GraphError& e) {
+            graph_error.emplace(e);
+        } catch (...) {
+            failure = std::current_exception();
+        }
     }
+    if (signal.stop) signal.raise();
+    if (graph_error) raise_graph_error(*graph_error);
+    if (failure) std::rethrow_exception(failure);
+    return std::move(*prepared);
 }
 
 std::string validate(const GraphSource& source, const py::list& inputs,
@@ -366,7 +387,7 @@ py::dict run(const GraphSource& source, const py::list& inputs,
             failure = e.what();
         }
     }
-    if (interrupted) signal.raise();
+    if (interrupted || signal.stop) signal.raise(); // a live graph stopped: outputs kept
     if (!failure.empty()) raise_run_error(failure);
     py::dict d = result_dict(result);
     py::list captured;

@@ -16,6 +16,7 @@ public:
         std::size_t chunk_size;
         bool dry_run;
         bool live;
+        std::function<bool()> stop_check;
         std::filesystem::path scratch_dir;
         std::string provenance;
     };
@@ -28,6 +29,7 @@ public:
         ctx.chunk_size_ = s.chunk_size;
         ctx.dry_run_ = s.dry_run;
         ctx.live_ = s.live;
+        ctx.stop_check_ = std::move(s.stop_check);
         ctx.scratch_dir_ = std::move(s.scratch_dir);
         ctx.provenance_ = std::move(s.provenance);
     }

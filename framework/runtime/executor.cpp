@@ -165,7 +165,8 @@ public:
             // A live source may have had nothing yet: that is waiting, not a stall.
             if (!progress && remaining > 0 && !live_source_waiting() && !spill_waiting_branch())
                 stalled();
-            if (hooks_.progress && (++rounds % 16 == 0 || remaining == 0))
+            // A live graph's rounds wait for data: it reports every round.
+            if (hooks_.progress && (++rounds % 16 == 0 || remaining == 0 || plan_.live))
                 hooks_.progress(result_.source_samples,
                                 total_known_ ? std::optional(total_) : std::nullopt);
         }

@@ -772,10 +772,10 @@ private:
         const std::string name =
             lane_channel ? block.entry->name + "[" + *lane_channel + "]" : block.entry->name;
         StartContext ctx;
-        ContextAccess::setup(ctx,
-                             {&*params, name, inputs, connected,
-                              initial_outputs(block, inputs, instance_channels), plan_.chunk_size,
-                              options_.dry_run, plan_.live, plan_.scratch_dir, plan_.provenance});
+        ContextAccess::setup(ctx, {&*params, name, inputs, connected,
+                                   initial_outputs(block, inputs, instance_channels),
+                                   plan_.chunk_size, options_.dry_run, plan_.live,
+                                   options_.stop_check, plan_.scratch_dir, plan_.provenance});
         auto report = [&](const ConfigError& e) {
             out_.error(e.where().known() ? e.where() : block.entry->where,
                        "'" + block.entry->name + "': " + e.what(), e.hint());

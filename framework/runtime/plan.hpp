@@ -9,6 +9,7 @@
 #include <sensorflow/block.hpp>
 
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -27,6 +28,9 @@ struct PlanOptions {
     /// Off by default, so a graph (which anyone may have written) cannot replace files
     /// elsewhere.
     bool outputs_anywhere = false;
+    /// Asked by blocks that wait in start() (StartContext::stop_requested): true once the user
+    /// wants the run to stop.
+    std::function<bool()> stop_check;
 };
 
 inline constexpr std::size_t default_chunk_size = 4096;

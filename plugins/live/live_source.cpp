@@ -98,14 +98,30 @@ void LiveSource::start(StartContext& ctx) {
         s.unit = k < units.size() ? units[k] : std::string();
         s.sample_rate_hz = p.real("sample_rate_hz");
         s.timing = Timing::irregular;
-        s.start_time_s = time_column_ < 0 ? start : 0.0;
+        s.start_time_s = start; // until the first sample says (below)
         s.length.reset();
     }
     field_values_.assign(field_names_.size(), 0.0);
     if (ctx.has_problems() || ctx.dry_run()) return;
     open_input(p);
     opened_ = true;
-    last_data_s_ = start;
+    // A live stream starts at its first sample: wait for it, so that the stream's start time
+    // is that sample's (a grid resample builds on it starts there, in any time base).
+    const double waiting_since = wall_clock_s();
+    while (queue_.empty() && !ended_ && failure_.empty()) {
+        ended_ = !read_input(wait_slice_ms);
+        if (ctx.stop_requested()) {
+            note("stopped before the first sample");
+            ended_ = true;
+        } else if (idle_timeout_s_ > 0 && wall_clock_s() - waiting_since > idle_timeout_s_) {
+            note("no data for " + std::to_string(idle_timeout_s_) + " s: the stream ended");
+            ended_ = true;
+        }
+    }
+    last_data_s_ = wall_clock_s();
+    if (!queue_.empty())
+        for (std::size_t k = 0; k < output_columns_.size(); ++k)
+            ctx.output(k).start_time_s = queue_[output_columns_.size()];
 }
 
 void LiveSource::process(ProcessContext& ctx) {

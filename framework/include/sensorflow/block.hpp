@@ -13,6 +13,7 @@
 #include <complex>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <span>
 #include <string>
 #include <vector>
@@ -78,6 +79,9 @@ public:
     /// its file progressively under its name (OutputFile::make_progressive) and flushes what
     /// each call brought, and a stopped run still finishes every block.
     bool live() const { return live_; }
+    /// True once the user asked the run to stop (Ctrl-C): a source that waits in start() for
+    /// its first data (a live source) checks it and gives up waiting.
+    bool stop_requested() const { return stop_check_ && stop_check_(); }
     /// A folder for spilling whole-record state (smoothers, zero-phase filters).
     const std::filesystem::path& scratch_dir() const { return scratch_dir_; }
     /// One line of JSON describing the run (graph hash, parameters, version), for outputs to carry.
@@ -101,6 +105,7 @@ private:
     std::size_t chunk_size_ = 0;
     bool dry_run_ = false;
     bool live_ = false;
+    std::function<bool()> stop_check_;
     std::filesystem::path scratch_dir_;
     std::string provenance_;
     std::vector<ConfigError> problems_;
