@@ -7,6 +7,6 @@ endif()
 add_test(NAME live_streams
   COMMAND ${SENSORFLOW_TEST_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR})
 set_tests_properties(live_streams PROPERTIES
-  ENVIRONMENT "SENSORFLOW_CLI=$<TARGET_FILE:sensorflow>"
+  ENVIRONMENT "SENSORFLOW_CLI=$<TARGET_FILE:sensorflow>;SENSORFLOW_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
   LABELS live
   TIMEOUT 300)

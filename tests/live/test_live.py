@@ -1,6 +1,8 @@
 # Live sources and sinks through the command, each wait bounded: pipes, UDP, a serial port (a
 # pseudo-terminal pair), ZeroMQ, and what Ctrl-C leaves of a live run's files.
 import json
+import math
+import pathlib
 import os
 import signal
 import socket
@@ -324,3 +326,28 @@ columns = ["x"]
     assert p.returncode == 0, err
     assert np.array_equal(np.concatenate(got), 10 * np.concatenate(chunks))
     context.destroy(linger=0)
+
+
+GYRO_CHAIN = pathlib.Path(os.environ.get("SENSORFLOW_SOURCE_DIR",
+                                         pathlib.Path(__file__).resolve().parents[2])) / \
+    "graphs" / "live" / "gyro_chain.toml"
+
+
+def test_the_shipped_live_chain_gives_the_same_numbers_sample_by_sample(tmp_path):
+    lines = [f"{i / 100},{0.5 + 0.2 * math.sin(i / 50)},{25 + 0.001 * i}\n" for i in range(600)]
+    at_once = subprocess.run([CLI, "run", GYRO_CHAIN, "--out", tmp_path / "a"],
+                             input="".join(lines), capture_output=True, text=True, timeout=60)
+    assert at_once.returncode == 0, at_once.stderr
+    p = subprocess.Popen([CLI, "run", GYRO_CHAIN, "--out", tmp_path / "b", "--realtime"],
+                         stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                         text=True)
+    for k, line in enumerate(lines):  # the first samples one at a time, as a slow logger
+        p.stdin.write(line)
+        if k < 20:
+            p.stdin.flush()
+            time.sleep(0.01)
+    out, err = p.communicate(timeout=60)
+    assert p.returncode == 0, err
+    assert out == at_once.stdout
+    assert len(out.splitlines()) == 601 and out.startswith("time_s,rate,rate_std\n")
+    assert "latency from a source's hand-over" in err
