@@ -124,8 +124,12 @@ def test_ctrl_c_leaves_a_complete_file_up_to_the_last_sample(tmp_path):
 [blocks.stats]
 type = "stats"
 path = "stats.json"
+[blocks.h5]
+type = "hdf5_sink"
+path = "live.h5"
+columns = ["rate"]
 """
-    text = text.replace('"k -> file.rate"]', '"k -> file.rate", "k -> stats"]')
+    text = text.replace('"k -> file.rate"]', '"k -> file.rate", "k -> stats", "k -> h5.rate"]')
     g = graph(tmp_path, text)
     p = subprocess.Popen([CLI, "run", g, "--out", tmp_path / "out", "--quiet"],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -151,6 +155,9 @@ path = "stats.json"
     assert [r[1] for r in rows] == [2.0 * i for i in range(100)]
     stats = json.loads((tmp_path / "out" / "stats.json").read_text())
     assert stats["count"] == 100
+    h5py = pytest.importorskip("h5py")
+    with h5py.File(tmp_path / "out" / "live.h5") as f:  # a valid file, every sample in it
+        assert list(f["rate"][:]) == [2.0 * i for i in range(100)]
 
 
 UDP = """

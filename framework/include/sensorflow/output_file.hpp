@@ -111,11 +111,10 @@ public:
     /// library's handle must be closed before the file is committed.
     const std::filesystem::path& named_path() {
         named_ = true;
+        std::error_code ec;
+        std::filesystem::create_directories(folder(), ec);
         if (progressive_) return target_;
         if (temp_.empty()) {
-            namespace fs = std::filesystem;
-            std::error_code ec;
-            fs::create_directories(folder(), ec);
             temp_ = folder() / unique_name("partial");
             fd_ = ::open(temp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
             if (fd_ < 0) {
