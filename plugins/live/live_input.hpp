@@ -44,17 +44,23 @@ inline double wall_clock_s() {
 }
 
 /// Collects bytes and hands out complete lines ("\n" or "\r\n"); a partial line waits for the rest.
+/// A line longer than max_line_bytes (an input that is not lines at all) is cut off there and
+/// handed out, so that memory stays bounded whatever comes in.
 class LineSplitter {
 public:
+    static constexpr std::size_t max_line_bytes = 1 << 20;
+
     void add(std::string_view bytes) { pending_.append(bytes); }
 
     /// The next complete line without its end, or nothing.
     std::optional<std::string_view> next() {
-        const auto end = pending_.find('\n', head_);
+        auto end = pending_.find('\n', head_);
         if (end == std::string::npos) {
             pending_.erase(0, head_);
             head_ = 0;
-            return std::nullopt;
+            if (pending_.size() <= max_line_bytes) return std::nullopt;
+            end = max_line_bytes; // no newline in sight: the cut-off part goes out as a line
+            pending_.insert(end, 1, '\n');
         }
         std::string_view line(pending_.data() + head_, end - head_);
         head_ = end + 1;

@@ -358,3 +358,13 @@ def test_the_shipped_live_chain_gives_the_same_numbers_sample_by_sample(tmp_path
     assert out == at_once.stdout
     assert len(out.splitlines()) == 601 and out.startswith("time_s,rate,rate_std\n")
     assert "latency from a source's hand-over" in err
+
+
+def test_an_input_without_newlines_is_cut_into_bad_lines_not_held_whole(tmp_path):
+    g = graph(tmp_path, PIPE.format(extra=""))
+    data = b"x" * (3 << 20) + b"\n5\n"  # 3 MiB that are not lines, then one good line
+    done = subprocess.run([CLI, "run", g, "--out", tmp_path / "out"], input=data,
+                          capture_output=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout == b"rate\n10\n"
+    assert b"in.bad_input = 3" in done.stderr
