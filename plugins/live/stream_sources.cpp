@@ -135,14 +135,19 @@ BlockSpec SerialSource::spec() {
         .live_source();
 }
 
+void SerialSource::start(StartContext& ctx) {
+    const Parameters& p = ctx.params();
+    if (baud_constant(p.integer("baud")) == B0)
+        ctx.problem(ConfigError(
+            "baud rate " + std::to_string(p.integer("baud")) + " is not one a serial port takes",
+            p.where("baud"), "use 9600, 19200, 38400, 57600, 115200, 230400, ..."));
+    DescriptorSource::start(ctx);
+}
+
 void SerialSource::open_input(const Parameters& p) {
     const std::string device = p.string("device");
     input_name_ = device;
     const speed_t speed = baud_constant(p.integer("baud"));
-    if (speed == B0)
-        throw ConfigError("baud rate " + std::to_string(p.integer("baud")) +
-                              " is not one a serial port takes",
-                          p.where("baud"), "use 9600, 19200, 38400, 57600, 115200, 230400, ...");
     fd_ = ::open(device.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
     if (fd_ < 0)
         throw ConfigError("cannot open serial port '" + device + "': " + std::strerror(errno),

@@ -39,6 +39,8 @@ private:
 class SerialSource final : public DescriptorSource {
 public:
     static BlockSpec spec();
+    /// The baud rate is checked here, so that `validate` finds a wrong one too.
+    void start(StartContext& ctx) override;
 
 protected:
     void open_input(const Parameters& p) override;

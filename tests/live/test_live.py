@@ -267,9 +267,10 @@ sample_rate_hz = 10.0
 [blocks.file]
 type = "null"
 """.replace('"in.x -> file.x"', '"in.x -> file"'))
-    done = subprocess.run([CLI, "run", g], capture_output=True, text=True, timeout=30)
-    assert done.returncode == 3  # an invalid graph: nothing ran
-    assert "g.toml:7:8" in done.stderr and "baud rate 12345" in done.stderr
+    for command in ("validate", "run"):  # validate finds it too
+        done = subprocess.run([CLI, command, g], capture_output=True, text=True, timeout=30)
+        assert done.returncode == 3  # an invalid graph: nothing ran
+        assert "g.toml:7:8" in done.stderr and "baud rate 12345" in done.stderr
     g.write_text(g.read_text().replace("12345", "9600"))
     done = subprocess.run([CLI, "run", g], capture_output=True, text=True, timeout=30)
     assert done.returncode == 3
