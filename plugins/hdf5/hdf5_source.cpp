@@ -1,5 +1,7 @@
 #include "hdf5_source.hpp"
 
+#include <sensorflow/nominal_rate.hpp>
+
 #include <algorithm>
 
 namespace sensorflow::hdf5 {
@@ -126,13 +128,7 @@ void Hdf5Source::open(const Parameters& p, StartContext& ctx) {
         if (!first.empty()) {
             read_rows(*time_, 0, first.size(), first.data());
             start_time = first[0];
-            std::vector<double> steps;
-            for (std::size_t i = 1; i < first.size(); ++i) steps.push_back(first[i] - first[i - 1]);
-            if (!rate && !steps.empty()) {
-                const auto mid = steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2);
-                std::nth_element(steps.begin(), mid, steps.end());
-                if (*mid > 0) rate = 1.0 / *mid;
-            }
+            if (!rate) rate = nominal_rate(first);
         }
     }
     if (!rate)

@@ -2,7 +2,7 @@
 
 #include "network_address.hpp"
 
-#include <zmq.hpp>
+#include "zmq_endpoint.hpp"
 
 #include <cerrno>
 #include <cstring>
@@ -153,11 +153,6 @@ void UdpSink::send(const ProcessContext& ctx, std::size_t first, std::size_t end
     flush();
 }
 
-struct ZmqSink::Socket {
-    zmq::context_t context{1};
-    zmq::socket_t socket{context, zmq::socket_type::pub};
-};
-
 ZmqSink::ZmqSink() = default;
 ZmqSink::~ZmqSink() = default;
 
@@ -179,18 +174,9 @@ void ZmqSink::open_output(const Parameters& p) {
     const std::string endpoint = p.string("endpoint");
     output_name_ = "zmq " + endpoint;
     topic_ = p.string("topic");
-    socket_ = std::make_unique<Socket>();
-    try {
-        socket_->socket.set(zmq::sockopt::linger, 1000);
-        if (p.boolean("bind"))
-            socket_->socket.bind(endpoint);
-        else
-            socket_->socket.connect(endpoint);
-    } catch (const zmq::error_t& e) {
-        throw ConfigError("cannot " + std::string(p.boolean("bind") ? "bind" : "connect to") +
-                              " '" + endpoint + "': " + e.what(),
-                          p.where("endpoint"));
-    }
+    socket_ = std::make_unique<ZmqSocket>(zmq::socket_type::pub);
+    socket_->socket.set(zmq::sockopt::linger, 1000);
+    open_endpoint(*socket_, p);
 }
 
 void ZmqSink::send(const ProcessContext& ctx, std::size_t first, std::size_t end) {

@@ -11,6 +11,8 @@
 
 namespace sensorflow::live {
 
+struct ZmqSocket;
+
 class RowSink : public Block {
 public:
     static BlockSpec with_row_parameters(BlockSpec spec, bool header_default);
@@ -65,8 +67,7 @@ protected:
     void send(const ProcessContext& ctx, std::size_t first, std::size_t end) override;
 
 private:
-    struct Socket;
-    std::unique_ptr<Socket> socket_;
+    std::unique_ptr<ZmqSocket> socket_;
     std::string topic_;
 };
 

@@ -4,9 +4,9 @@
 //
 // A live stream is irregular: each sample carries the time it arrived (seconds since the Unix
 // epoch) or the time a column gives. It starts at its first sample: start() waits for it (not in
-// a dry run), so that the stream's declared start time is that sample's. A sample whose sequence number skips ahead means samples
-// were lost; one that comes back behind was reordered or repeated and is dropped. Both are counted
-// and reported, never silent.
+// a dry run), so that the stream's declared start time is that sample's. A sample whose sequence
+// number skips ahead means samples were lost; one that comes back behind was reordered or repeated
+// and is dropped. Both are counted and reported, never silent.
 #pragma once
 
 #include "live_input.hpp"

@@ -2,7 +2,7 @@
 
 #include "network_address.hpp"
 
-#include <zmq.hpp>
+#include "zmq_endpoint.hpp"
 
 #include <cerrno>
 #include <cstring>
@@ -91,11 +91,6 @@ void UdpSource::report(FinishContext& ctx) {
                   "net.core.rmem_max");
 }
 
-struct ZmqSource::Socket {
-    zmq::context_t context{1};
-    zmq::socket_t socket{context, zmq::socket_type::sub};
-};
-
 ZmqSource::ZmqSource() = default;
 ZmqSource::~ZmqSource() = default;
 
@@ -121,19 +116,10 @@ void ZmqSource::open_input(const Parameters& p) {
     const std::string endpoint = p.string("endpoint");
     input_name_ = "zmq " + endpoint;
     topic_ = p.string("topic");
-    socket_ = std::make_unique<Socket>();
-    try {
-        socket_->socket.set(zmq::sockopt::subscribe, topic_);
-        socket_->socket.set(zmq::sockopt::linger, 0);
-        if (p.boolean("bind"))
-            socket_->socket.bind(endpoint);
-        else
-            socket_->socket.connect(endpoint);
-    } catch (const zmq::error_t& e) {
-        throw ConfigError("cannot " + std::string(p.boolean("bind") ? "bind" : "connect to") +
-                              " '" + endpoint + "': " + e.what(),
-                          p.where("endpoint"));
-    }
+    socket_ = std::make_unique<ZmqSocket>(zmq::socket_type::sub);
+    socket_->socket.set(zmq::sockopt::subscribe, topic_);
+    socket_->socket.set(zmq::sockopt::linger, 0);
+    open_endpoint(*socket_, p);
 }
 
 bool ZmqSource::read_input(int timeout_ms) {

@@ -10,6 +10,8 @@
 
 namespace sensorflow::live {
 
+struct ZmqSocket;
+
 class UdpSource final : public LiveSource {
 public:
     static BlockSpec spec();
@@ -36,8 +38,7 @@ protected:
     bool read_input(int timeout_ms) override;
 
 private:
-    struct Socket;
-    std::unique_ptr<Socket> socket_;
+    std::unique_ptr<ZmqSocket> socket_;
     std::string topic_;
 };
 

@@ -1,5 +1,7 @@
 #include "mat_source.hpp"
 
+#include <sensorflow/nominal_rate.hpp>
+
 #include <matio.h>
 
 #include <algorithm>
@@ -145,8 +147,10 @@ void MatSource::start(StartContext& ctx) {
                     s.channel = names[c];
                 else if (picked.size() <= 3)
                     s.channel = std::string(1, "xyz"[c]);
-                else
-                    s.channel = std::string(1, 'c') + std::to_string(c);
+                else { // c0, c1, ... (no operator+: GCC 12 warns wrongly on it here)
+                    s.channel = std::to_string(c);
+                    s.channel.insert(s.channel.begin(), 'c');
+                }
             }
         }
         channels_.push_back(std::move(picked));
@@ -171,13 +175,7 @@ void MatSource::start(StartContext& ctx) {
         std::vector<double> first(std::min<std::size_t>(length_, 1000));
         read_line(*time_line_, 0, first.size(), first.data());
         start_time = first[0];
-        std::vector<double> steps;
-        for (std::size_t i = 1; i < first.size(); ++i) steps.push_back(first[i] - first[i - 1]);
-        if (!rate && !steps.empty()) {
-            const auto mid = steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2);
-            std::nth_element(steps.begin(), mid, steps.end());
-            if (*mid > 0) rate = 1.0 / *mid;
-        }
+        if (!rate) rate = nominal_rate(first);
     }
     if (!rate)
         throw ConfigError("no sample rate for '" + name + "'", p.block_location(),
