@@ -369,3 +369,40 @@ def test_an_input_without_newlines_is_cut_into_bad_lines_not_held_whole(tmp_path
     assert done.returncode == 0, done.stderr
     assert done.stdout == b"rate\n10\n"
     assert b"in.bad_input = 3" in done.stderr
+
+
+def test_a_real_recording_piped_in_gives_the_file_graphs_angle(tmp_path):
+    # The MPU6050 turn about z (data/mpu6050), sent line by line through stdin: the live source
+    # takes the recording's own times, and the integrated angle is the csv_source graph's.
+    root = GYRO_CHAIN.parents[2]
+    offset = (root / "graphs" / "real" / "static_offset.toml").read_text()
+    c = float(offset.split("c = ")[1].split()[0])
+    g = graph(tmp_path, f"""
+[graph]
+connections = ["in.gyro_z_dps -> unbias -> angle -> done"]
+[blocks.in]
+type = "pipe_source"
+header = true
+fields = ["time_s", "gx", "gy", "gyro_z_dps", "ax", "ay", "az", "t"]
+columns = ["gyro_z_dps"]
+units = ["deg/s"]
+time_column = "time_s"
+sample_rate_hz = 450.0
+[blocks.unbias]
+type = "offset"
+c = {c!r}
+[blocks.angle]
+type = "integrate"
+[blocks.done]
+type = "null"
+""")
+    recording = (root / "data" / "mpu6050" / "rotate-2x360-ccw-z.csv").read_text()
+    live = subprocess.run([CLI, "run", g], input=recording, capture_output=True, text=True,
+                          timeout=60)
+    assert live.returncode == 0, live.stderr
+    batch = subprocess.run([CLI, "run", root / "graphs" / "real" / "rotate-2x360-ccw-z.toml"],
+                           capture_output=True, text=True, timeout=60)
+    def final(out):
+        return [l for l in out.splitlines() if l.startswith("angle.final_value")]
+    assert final(live.stdout) == final(batch.stdout) != []
+    assert "in.samples = 2393" in live.stdout

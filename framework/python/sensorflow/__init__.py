@@ -399,11 +399,15 @@ class Stream:
             if block not in given:
                 chunks.append(([], None))
                 continue
-            arrays = _port_arrays(block, given[block] if ports != [""] or not isinstance(
-                given[block], Mapping) else given[block])
-            if set(arrays) != set(ports) and ports != [""]:
+            arrays = _port_arrays(block, given[block])
+            if ports == [""]:  # one port, named by the graph: one array
+                if len(arrays) != 1:
+                    raise ValueError(f"push: '{block}' has one port; give one array")
+                ordered = list(arrays.values())
+            elif set(arrays) != set(ports):
                 raise ValueError(f"push: '{block}' has ports {ports}, got {list(arrays)}")
-            ordered = [arrays[p] for p in ports] if ports != [""] else list(arrays.values())
+            else:
+                ordered = [arrays[p] for p in ports]
             t = _per_block(time, block, [b for b, _ in self._inputs], "time")
             if self._timed:
                 if t is None:
