@@ -1,5 +1,6 @@
 #include "hdf5_source.hpp"
 
+#include <sensorflow/channel_name.hpp>
 #include <sensorflow/nominal_rate.hpp>
 
 #include <algorithm>
@@ -37,10 +38,7 @@ namespace {
 std::string channel_name(const std::optional<std::vector<std::string>>& names, std::size_t c,
                          std::size_t count) {
     if (names && c < names->size()) return (*names)[c];
-    if (count <= 3) return std::string(1, "xyz"[c]);
-    std::string name = std::to_string(c);
-    name.insert(name.begin(), 'c');
-    return name;
+    return default_channel_name(c, count);
 }
 } // namespace
 

@@ -1,5 +1,6 @@
 #include "mat_source.hpp"
 
+#include <sensorflow/channel_name.hpp>
 #include <sensorflow/nominal_rate.hpp>
 
 #include <matio.h>
@@ -143,14 +144,7 @@ void MatSource::start(StartContext& ctx) {
             s.unit = unit;
             s.length = length_;
             if (picked.size() > 1) {
-                if (c < names.size())
-                    s.channel = names[c];
-                else if (picked.size() <= 3)
-                    s.channel = std::string(1, "xyz"[c]);
-                else { // c0, c1, ... (no operator+: GCC 12 warns wrongly on it here)
-                    s.channel = std::to_string(c);
-                    s.channel.insert(s.channel.begin(), 'c');
-                }
+                s.channel = c < names.size() ? names[c] : default_channel_name(c, picked.size());
             }
         }
         channels_.push_back(std::move(picked));
