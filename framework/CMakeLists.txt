@@ -8,6 +8,10 @@ target_include_directories(sensorflow_sdk INTERFACE
 target_link_libraries(sensorflow_sdk INTERFACE Eigen3::Eigen Boost::headers
                       nlohmann_json::nlohmann_json)
 target_compile_features(sensorflow_sdk INTERFACE cxx_std_20)
+# No fused multiply-add contraction, in every block built against the SDK: a fused chain of
+# blocks (elementwise_step.hpp) must compute what each block computes alone, bit for bit, and
+# results must not depend on whether the compiler targets a CPU with FMA.
+target_compile_options(sensorflow_sdk INTERFACE $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>)
 
 add_subdirectory(estimation)
 add_subdirectory(runtime)

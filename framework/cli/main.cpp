@@ -39,6 +39,7 @@ struct CommonOptions {
     std::string graph;
     bool strict = false;
     bool outputs_anywhere = false;
+    bool no_fuse = false;
 };
 
 void add_graph_options(CLI::App& cmd, CommonOptions& o) {
@@ -54,6 +55,9 @@ void add_graph_options(CLI::App& cmd, CommonOptions& o) {
     cmd.add_flag("--allow-outside-out", o.outputs_anywhere,
                  "Let output paths be absolute or leave --out through '..' (off: a graph file "
                  "cannot replace files elsewhere)");
+    cmd.add_flag("--no-fuse", o.no_fuse,
+                 "Run chains of sample-by-sample blocks block by block instead of as one fused "
+                 "pass (the results are the same, bit for bit)");
 }
 
 std::vector<fs::path> to_paths(const std::vector<std::string>& v) {
@@ -74,6 +78,7 @@ rt::GraphRequest request_from(const CommonOptions& o, bool dry_run) {
     r.options.stop_check = [] { return stop_requested.load(); };
     r.options.strict_missing = o.strict;
     r.options.outputs_anywhere = o.outputs_anywhere;
+    r.options.fuse = !o.no_fuse;
     return r;
 }
 

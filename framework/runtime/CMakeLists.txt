@@ -2,6 +2,7 @@
 # `sensorflow` command, the tests and the benchmarks; plugins never see it.
 add_library(sensorflow_runtime STATIC
   diagnostics.cpp
+  elementwise_fusion.cpp
   executor.cpp
   latency.cpp
   missing_data.cpp

@@ -1,6 +1,7 @@
 #include "runtime/executor.hpp"
 
 #include "runtime/context_access.hpp"
+#include "runtime/elementwise_fusion.hpp"
 #include "runtime/missing_data.hpp"
 #include "runtime/output_commit.hpp"
 #include "runtime/stale_outputs.hpp"
@@ -71,6 +72,9 @@ struct PortBuffer {
     std::vector<std::size_t> readers; // edge indices
     std::size_t block = 0, port = 0;  // who writes it
     GapTracker gaps{StreamInfo{}};
+    /// Its only reader, a fused chain, counts its missing samples as it reads them (in the
+    /// registers it loads them into), instead of a pass over each chunk here.
+    bool counted_by_reader = false;
 
     std::uint64_t end_position() const { return base + size; }
 };
@@ -96,6 +100,17 @@ struct Node {
     std::vector<SampleVector> held_scratch;    // the input with its gaps filled, per port
     bool end_delivered = false;
     bool done = false;
+    std::size_t chain = none; ///< the fused chain this block is the last member of
+    bool absorbed = false;    ///< an earlier member of a fused chain: never stepped itself
+};
+
+// A fused chain as the executor runs it (elementwise_fusion.hpp). Its inner streams have
+// buffers that hold no samples: only their missing samples are tracked, which is what they are
+// reported for.
+struct ChainRun {
+    FusedChain chain;
+    std::vector<std::size_t> inner; ///< the inner streams' buffers, in chain order
+    std::vector<const double*> operands;
 };
 
 class Executor {
@@ -145,11 +160,14 @@ public:
         edge_buffer_.resize(plan.edges.size());
         for (std::size_t e = 0; e < plan.edges.size(); ++e)
             edge_buffer_[e] = nodes_[plan.edges[e].from_block].outputs[plan.edges[e].from_port];
+        // Latency is measured block by block, so such runs keep every block apart.
+        if (plan.fuse && !hooks.measure_latency) fuse_chains();
     }
 
     RunResult run() {
         result_.notes = remove_stale_temporaries(plan_);
-        std::size_t remaining = nodes_.size();
+        std::size_t remaining = 0;
+        for (const Node& n : nodes_) remaining += !n.absorbed;
         std::size_t rounds = 0;
         while (remaining > 0) {
             if (hooks_.stop && hooks_.stop->load(std::memory_order_relaxed) && !result_.stopped) {
@@ -158,7 +176,7 @@ public:
             }
             bool progress = false;
             for (std::size_t b = 0; b < nodes_.size(); ++b) {
-                if (nodes_[b].done) continue;
+                if (nodes_[b].done || nodes_[b].absorbed) continue;
                 progress = step(b) || progress;
                 if (nodes_[b].done) --remaining;
             }
@@ -260,6 +278,7 @@ private:
         Node& n = nodes_[b];
         const BlockSpec& spec = n.planned->spec();
         try {
+            if (n.chain != none) return step_chain(n);
             if (nobody_listens(n)) { // e.g. its consumer ended with a shorter input
                 finish(n);
                 return true;
@@ -321,7 +340,7 @@ private:
             if (buf.timed && first != p)
                 std::copy_n(ContextAccess::out_channel_time(n.ctx, first).data(), count,
                             buf.time.data() + buf.size);
-            track_missing(buf, count);
+            if (!buf.counted_by_reader) track_missing(buf, count);
             buf.size += count;
             n.produced_total[p] += count;
         }
@@ -489,6 +508,117 @@ private:
         return consumed > 0 || produced > 0;
     }
 
+    void fuse_chains() {
+        for (FusedChain& chain : find_fusable_chains(plan_)) {
+            ChainRun run;
+            for (std::size_t k = 0; k + 1 < chain.members.size(); ++k) {
+                nodes_[chain.members[k]].absorbed = true;
+                run.inner.push_back(nodes_[chain.members[k]].outputs[0]);
+            }
+            run.operands.resize(chain.operand_edges.size());
+            PortBuffer& head = input_buffer(chain.head_edge);
+            // A strict run stops at the first missing sample in the writer's order.
+            head.counted_by_reader =
+                head.readers.size() == 1 && !head.spill && !plan_.strict_missing;
+            nodes_[chain.members.back()].chain = chains_.size();
+            run.chain = std::move(chain);
+            chains_.push_back(std::move(run));
+        }
+    }
+
+    // A fused chain's step: its inputs are the head and the operands, its outputs the last
+    // member's. As a block's step_aligned, minus what the members cannot need (policies, rate
+    // changes, variable production).
+    bool step_chain(Node& n) {
+        ChainRun& run = chains_[n.chain];
+        const FusedChain& chain = run.chain;
+        if (nobody_listens(n)) {
+            finish_chain(run);
+            return true;
+        }
+        std::size_t count = std::min(contiguous(chain.head_edge), chunk_);
+        for (std::size_t edge : chain.operand_edges) count = std::min(count, contiguous(edge));
+        count = std::min(count, output_room(n));
+        bool end = input_buffer(chain.head_edge).ended && available(chain.head_edge) == count;
+        for (std::size_t edge : chain.operand_edges)
+            end = end || (input_buffer(edge).ended && available(edge) == count);
+        if (count == 0) {
+            if (!end) return false;
+            finish_chain(run);
+            return true;
+        }
+        const InputWindow head = input_window(chain.head_edge, count);
+        std::span<const double> time = head.time;
+        for (std::size_t k = 0; k < chain.operand_edges.size(); ++k) {
+            const InputWindow w = input_window(chain.operand_edges[k], count);
+            run.operands[k] = w.data.data();
+            if (chain.time_from == static_cast<std::ptrdiff_t>(k)) time = w.time;
+        }
+        PortBuffer& out = buffers_[n.outputs[0]];
+        const bool missing = run_fused(chain.pass, head.data.data(), run.operands,
+                                       out.data.data() + out.size, count);
+        PortBuffer& head_buffer = input_buffer(chain.head_edge);
+        if (head_buffer.counted_by_reader) { // a missing head sample makes a missing output
+            if (missing)
+                track_missing(head_buffer, head.data, head.time, read_pos_[chain.head_edge]);
+            else
+                head_buffer.gaps.scan_valid(head.time, read_pos_[chain.head_edge]);
+        }
+        if (out.timed) std::copy_n(time.data(), count, out.time.data() + out.size);
+        if (missing)
+            track_missing(out, count);
+        else
+            out.gaps.scan_valid(out.timed
+                                    ? std::span<const double>(out.time.data() + out.size, count)
+                                    : std::span<const double>(),
+                                out.end_position());
+        bool inner_open = false;
+        for (std::size_t buf : run.inner) inner_open = inner_open || buffers_[buf].gaps.open();
+        // Every step maps NaN to NaN: with no missing sample at the end of the chain, none of
+        // its inner streams had one.
+        if (missing || inner_open) track_inner_streams(run, head, n.consumed_total, count);
+        out.size += count;
+        n.produced_total[0] += count;
+        read_pos_[chain.head_edge] += count;
+        for (std::size_t edge : chain.operand_edges) read_pos_[edge] += count;
+        n.consumed_total += count;
+        if (end) finish_chain(run);
+        return true;
+    }
+
+    // The inner streams of a chunk, computed step by step into their (otherwise empty) buffers
+    // and counted there.
+    void track_inner_streams(ChainRun& run, const InputWindow& head, std::uint64_t position,
+                             std::size_t count) {
+        const FusedChain& chain = run.chain;
+        const double* in = head.data.data();
+        std::span<const double> time = head.time;
+        for (std::size_t k = 0; k < run.inner.size(); ++k) {
+            const FusedOperation& op = chain.operations[k];
+            PortBuffer& inner = buffers_[run.inner[k]];
+            if (op.step.binary() && op.operand_first)
+                time = input_window(chain.operand_edges[op.operand], count).time;
+            inner.base = position;
+            run_operation(op, in, run.operands, inner.data.data(), count);
+            if (inner.timed) std::copy_n(time.data(), count, inner.time.data());
+            track_missing(inner, count);
+            in = inner.data.data();
+        }
+    }
+
+    void finish_chain(ChainRun& run) {
+        // What the chain leaves unread of a stream it counts is counted as its writer would.
+        const std::size_t edge = run.chain.head_edge;
+        if (input_buffer(edge).counted_by_reader)
+            while (available(edge) > 0) {
+                const std::size_t count = std::min(contiguous(edge), chunk_);
+                const InputWindow w = input_window(edge, count);
+                track_missing(input_buffer(edge), w.data, w.time, read_pos_[edge]);
+                read_pos_[edge] += count;
+            }
+        for (std::size_t m : run.chain.members) finish(nodes_[m]);
+    }
+
     // Fixed-ratio blocks on irregular streams: their outputs take the first input's timestamps
     // (every D-th one when decimating).
     void carry_timestamps(Node& n, std::size_t count, std::size_t out_count) {
@@ -540,11 +670,16 @@ private:
     // Counts the `count` samples a block just wrote after buf's end; strict runs stop at the
     // first missing one.
     void track_missing(PortBuffer& buf, std::size_t count) {
-        const std::uint64_t before = buf.gaps.missing();
-        buf.gaps.scan(std::span<const double>(buf.data.data() + buf.size, count),
+        track_missing(buf, std::span<const double>(buf.data.data() + buf.size, count),
                       buf.timed ? std::span<const double>(buf.time.data() + buf.size, count)
                                 : std::span<const double>(),
                       buf.end_position());
+    }
+    // The same for samples [first, first + data.size()) of buf's stream, wherever they are.
+    void track_missing(PortBuffer& buf, std::span<const double> data, std::span<const double> time,
+                       std::uint64_t first) {
+        const std::uint64_t before = buf.gaps.missing();
+        buf.gaps.scan(data, time, first);
         if (plan_.strict_missing && buf.gaps.missing() > before) {
             const StreamPoint at = buf.gaps.first_at();
             throw RunError("'" + stream_name(buf) + "' has a missing (NaN) sample at sample " +
@@ -778,6 +913,7 @@ private:
     LatencyTracker latency_;
     std::size_t chunk_ = default_chunk_size;
     std::vector<Node> nodes_;
+    std::vector<ChainRun> chains_;
     std::vector<PortBuffer> buffers_;
     std::vector<std::uint64_t> read_pos_;
     std::vector<std::size_t> edge_buffer_; // buffer each edge reads

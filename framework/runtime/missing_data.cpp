@@ -77,6 +77,11 @@ void GapTracker::scan(std::span<const double> data, std::span<const double> time
     if (timed_ && !time.empty()) scan_times(time, first);
 }
 
+void GapTracker::scan_valid(std::span<const double> time, std::uint64_t first) {
+    finish(); // a valid sample closes an open gap
+    if (timed_ && !time.empty()) scan_times(time, first);
+}
+
 void GapTracker::scan_values(std::span<const double> data, std::span<const double> time,
                              std::uint64_t first) {
     for (std::size_t i = 0; i < data.size(); ++i) {

@@ -49,12 +49,16 @@ public:
 
     /// Samples [first, first + data.size()) of the stream; `time` is empty for uniform streams.
     void scan(std::span<const double> data, std::span<const double> time, std::uint64_t first);
+    /// As scan() for samples known to be valid (whoever wrote them checked): only the times.
+    void scan_valid(std::span<const double> time, std::uint64_t first);
     /// The time of sample `index` of the stream, which is time[i] of a span on irregular streams.
     double time_of(std::span<const double> time, std::size_t i, std::uint64_t index) const;
     /// Closes a gap still open at the end of the stream.
     void finish();
 
     std::uint64_t missing() const { return missing_; }
+    /// A gap is open: the last sample scanned was missing.
+    bool open() const { return run_ > 0; }
     std::uint64_t gaps() const { return gaps_ + (run_ > 0 ? 1 : 0); }
     std::uint64_t longest() const { return std::max(longest_, run_); }
     StreamPoint longest_at() const { return run_ > longest_ ? run_start_ : longest_start_; }

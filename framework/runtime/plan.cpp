@@ -873,6 +873,7 @@ Plan build_plan(GraphDocument document, const PluginRegistry& registry,
 
     plan.provenance = make_provenance(document, candidates, order, options);
     plan.strict_missing = options.strict_missing || document.strict_missing;
+    plan.fuse = options.fuse;
     plan.scratch_dir = scratch_folder(options, out);
     plan.live = std::any_of(candidates.begin(), candidates.end(),
                             [](const Candidate& c) { return c.registered->spec.live; });

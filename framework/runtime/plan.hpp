@@ -28,6 +28,8 @@ struct PlanOptions {
     /// Off by default, so a graph (which anyone may have written) cannot replace files
     /// elsewhere.
     bool outputs_anywhere = false;
+    /// Run chains of sample-by-sample blocks as one fused pass (--no-fuse: each apart).
+    bool fuse = true;
     /// Asked by blocks that wait in start() (StartContext::stop_requested): true once the user
     /// wants the run to stop.
     std::function<bool()> stop_check;
@@ -80,6 +82,7 @@ struct Plan {
     /// A live source feeds the graph: a stop request ends the live inputs and the run finishes
     /// (outputs written), instead of failing with nothing kept.
     bool live = false;
+    bool fuse = true; ///< PlanOptions::fuse
 };
 
 /// Checks everything, reporting all errors at once through GraphError.

@@ -1,5 +1,6 @@
 #include "runtime/plan_text.hpp"
 
+#include "runtime/elementwise_fusion.hpp"
 #include "runtime/missing_data.hpp"
 
 // Boost.Graph's edge iterator trips GCC 12's -Wmaybe-uninitialized once inlined at -O2 (a false
@@ -98,6 +99,10 @@ void print_plan(const Plan& plan, std::ostream& out) {
                 << missing_policy_text(b.spec(), b.missing_policy) << "\n";
         for (const std::string& line : b.block->summary()) out << "       " << line << "\n";
     }
+    if (plan.fuse)
+        for (const FusedChain& chain : find_fusable_chains(plan))
+            out << "fused into one pass (--no-fuse runs them apart): " << chain_text(plan, chain)
+                << "\n";
     if (plan.strict_missing) out << "strict: any missing sample in any stream fails the run\n";
 }
 

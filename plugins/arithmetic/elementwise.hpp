@@ -36,6 +36,9 @@ public:
         const double k = k_;
         for (std::size_t i = 0; i < in.size(); ++i) out[i] = k * in[i];
     }
+    std::optional<ElementwiseStep> elementwise_step() const override {
+        return ElementwiseStep::of(ElementwiseStep::Kind::scale, k_);
+    }
 
 private:
     double k_ = 1.0;
@@ -56,6 +59,9 @@ public:
         const auto out = ctx.out(0);
         const double c = c_;
         for (std::size_t i = 0; i < in.size(); ++i) out[i] = in[i] + c;
+    }
+    std::optional<ElementwiseStep> elementwise_step() const override {
+        return ElementwiseStep::of(ElementwiseStep::Kind::shift, c_);
     }
 
 private:
@@ -79,9 +85,13 @@ public:
         const auto out = ctx.out(0);
         for (std::size_t i = 0; i < a.size(); ++i) out[i] = Op::apply(a[i], b[i]);
     }
+    std::optional<ElementwiseStep> elementwise_step() const override {
+        return ElementwiseStep::of(Op::step);
+    }
 };
 
 struct AddOp {
+    static constexpr ElementwiseStep::Kind step = ElementwiseStep::Kind::add;
     static constexpr const char* type = "add";
     static constexpr const char* doc = "Adds two streams: out = a + b.";
     static constexpr const char* result = "a + b";
@@ -89,6 +99,7 @@ struct AddOp {
     static std::string unit(const StartContext& ctx) { return unit_of_pair(ctx, "sum", true); }
 };
 struct SubtractOp {
+    static constexpr ElementwiseStep::Kind step = ElementwiseStep::Kind::subtract;
     static constexpr const char* type = "subtract";
     static constexpr const char* doc = "Subtracts two streams: out = a - b.";
     static constexpr const char* result = "a - b";
@@ -98,6 +109,7 @@ struct SubtractOp {
     }
 };
 struct MultiplyOp {
+    static constexpr ElementwiseStep::Kind step = ElementwiseStep::Kind::multiply;
     static constexpr const char* type = "multiply";
     static constexpr const char* doc = "Multiplies two streams: out = a b.";
     static constexpr const char* result = "a b";

@@ -42,6 +42,9 @@ public:
         const double centre = centre_;
         for (std::size_t i = 0; i < in.size(); ++i) out[i] = polynomial_value(c_, in[i] - centre);
     }
+    std::optional<ElementwiseStep> elementwise_step() const override {
+        return ElementwiseStep::polynomial_of(c_, centre_);
+    }
 
 private:
     std::vector<double> c_;
@@ -73,6 +76,9 @@ public:
         const auto out = ctx.out(0);
         const double s = scale_, o = offset_;
         for (std::size_t i = 0; i < in.size(); ++i) out[i] = s * in[i] + o;
+    }
+    std::optional<ElementwiseStep> elementwise_step() const override {
+        return ElementwiseStep::of(ElementwiseStep::Kind::affine, scale_, offset_);
     }
 
 private:
@@ -120,13 +126,17 @@ public:
         }
         saturated_ += n;
     }
+    // Fused only while `saturated` is unconnected; the fused pass counts into saturated_.
+    std::optional<ElementwiseStep> elementwise_step() const override {
+        return ElementwiseStep::clamp_of(lo_, hi_, &saturated_);
+    }
     void finish(FinishContext& ctx) override {
         ctx.report("saturated_samples", static_cast<double>(saturated_));
     }
 
 private:
     double lo_ = 0.0, hi_ = 0.0;
-    std::uint64_t saturated_ = 0;
+    mutable std::uint64_t saturated_ = 0; // the fused pass adds to it through the step
 };
 
 /// The unit conversions a sensor chain needs: rates, temperatures, accelerations.
@@ -194,6 +204,9 @@ public:
         const auto out = ctx.out(0);
         const double s = scale_, o = offset_;
         for (std::size_t i = 0; i < in.size(); ++i) out[i] = s * in[i] + o;
+    }
+    std::optional<ElementwiseStep> elementwise_step() const override {
+        return ElementwiseStep::of(ElementwiseStep::Kind::affine, scale_, offset_);
     }
     std::vector<std::string> summary() const override {
         char buf[64];

@@ -18,7 +18,7 @@ sensorflow_strict_warnings(executor_probes)
 
 sensorflow_add_test(runtime_tests
   SOURCES test_validation.cpp test_executor.cpp test_blocks.cpp test_csv_source.cpp test_loader.cpp
-          test_names.cpp graph_test_support.cpp
+          test_names.cpp test_fusion.cpp graph_test_support.cpp
   LIBRARIES sensorflow::runtime)
 target_compile_definitions(runtime_tests PRIVATE
   SENSORFLOW_TEST_PLUGIN_DIR="${SENSORFLOW_BUILD_PLUGIN_DIR}"

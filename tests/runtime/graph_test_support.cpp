@@ -71,6 +71,10 @@ GraphOutcome run_request(const runtime::GraphRequest& request) {
 }
 } // namespace
 
+GraphOutcome run_graph_request(const runtime::GraphRequest& request) {
+    return run_request(request);
+}
+
 GraphOutcome run_graph(const std::string& toml, const std::vector<std::string>& overrides,
                        std::size_t chunk_size, bool dry_run, const fs::path& folder) {
     const fs::path dir = folder.empty() ? temp_folder() : folder;

@@ -38,6 +38,9 @@ GraphOutcome run_graph_file(const std::filesystem::path& graph, const std::files
                             const std::vector<std::string>& overrides = {},
                             std::size_t chunk_size = 0);
 
+/// Validates and runs (unless request.options.dry_run) any request.
+GraphOutcome run_graph_request(const runtime::GraphRequest& request);
+
 /// The diagnostics of a graph that must be invalid.
 runtime::Diagnostics graph_errors(const std::string& toml,
                                   const std::vector<std::string>& overrides = {});

@@ -4,6 +4,7 @@
 // in topological order, so a block needs no locking and no scheduler knowledge.
 #pragma once
 
+#include "sensorflow/elementwise_step.hpp"
 #include "sensorflow/errors.hpp"
 #include "sensorflow/output_file.hpp"
 #include "sensorflow/params.hpp"
@@ -14,6 +15,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -218,6 +220,10 @@ public:
     /// that `sensorflow response` can print a design without running data.
     virtual bool has_frequency_response() const { return false; }
     virtual std::complex<double> frequency_response(double /*frequency_hz*/) const { return {}; }
+    /// Sample-by-sample blocks state their computation once started, so that the runtime may
+    /// run a chain of them as one fused pass instead of calling process() (see
+    /// elementwise_step.hpp for the promise this makes).
+    virtual std::optional<ElementwiseStep> elementwise_step() const { return std::nullopt; }
 };
 
 } // namespace sensorflow
