@@ -9,6 +9,7 @@
 // (timed, its buffer set-up included). Before timing, each graph runs once into a `stats` sink
 // whose count, mean, min and max are compared with the hand-written filter's.
 #include "common/bench_harness.hpp"
+#include "paper_chain.hpp"
 #include "runtime/executor.hpp"
 #include "runtime/session.hpp"
 #include "runtime/toml_value.hpp"
@@ -20,6 +21,7 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
+#include <array>
 #include <charconv>
 #include <chrono>
 #include <cmath>
@@ -30,6 +32,7 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <numbers>
 #include <optional>
 #include <random>
 #include <span>
@@ -163,72 +166,14 @@ void hand_kalman(const LinearModel<N>& model, std::span<const double> z, std::si
     }
 }
 
-/// The paper's pseudo-model EKF (section 4) for the figure 4 model, state [k, b1, b2, a]:
-/// k' = k, b' = Phi b, a' = (z_prev - b1) / k (the first sample keeps a's prior), z = k a + b1.
-struct EkfModel {
-    Eigen::Matrix2d phi;
-    Eigen::Matrix4d q, p0;
-    Eigen::Vector4d x0;
-    double r = 0.0;
-};
-
-EkfModel ekf_model(const est::Model& offset, double sensitivity, double q_a, double r,
-                   double a_variance) {
-    est::Matrix phi(2, 2), q(2, 2);
-    offset.transition(1.0, phi, q);
-    EkfModel m;
-    m.phi = phi;
-    m.q.setZero();
-    m.q.block<2, 2>(1, 1) = q;
-    m.q(3, 3) = q_a;
-    m.p0.setZero();
-    m.p0.block<2, 2>(1, 1) = offset.initial_covariance(1.0);
-    m.p0(3, 3) = a_variance;
-    m.x0 << sensitivity, 0.0, 0.0, 0.0;
-    m.r = r;
-    return m;
-}
-
+/// The pseudo-model EKF alone (paper_chain.hpp's EigenEkf), chunk after chunk.
 template <class Sink>
 void hand_ekf(const EkfModel& model, std::span<const double> z, std::size_t chunk, Sink& sink) {
-    const EkfModel m = opaque(model);
-    Eigen::Vector4d x = m.x0;
-    Eigen::Matrix4d p = m.p0;
-    double z_prev = 0.0;
-    bool have_prev = false;
+    EigenEkf ekf(opaque(model));
     double* out = scratch(chunk).data();
     for (std::size_t done = 0; done < z.size();) {
         const std::size_t count = std::min(chunk, z.size() - done);
-        for (std::size_t i = 0; i < count; ++i) {
-            Eigen::Matrix4d f = Eigen::Matrix4d::Zero();
-            f(0, 0) = 1.0;
-            f.block<2, 2>(1, 1) = m.phi;
-            Eigen::Vector4d next;
-            next(0) = x(0);
-            next.segment<2>(1) = m.phi * x.segment<2>(1);
-            if (have_prev) {
-                next(3) = (z_prev - x(1)) / x(0);
-                f(3, 0) = -(z_prev - x(1)) / (x(0) * x(0));
-                f(3, 1) = -1.0 / x(0);
-            } else {
-                next(3) = x(3);
-                f(3, 3) = 1.0;
-            }
-            x = next;
-            p = f * p * f.transpose() + m.q;
-
-            const double zk = z[done + i];
-            const Eigen::RowVector4d h(x(3), 1.0, 0.0, x(0));
-            const Eigen::Vector4d ph = p * h.transpose();
-            const double s = h.dot(ph) + m.r;
-            const Eigen::Vector4d k = ph / s;
-            x += k * (zk - (x(0) * x(3) + x(1)));
-            const Eigen::Matrix4d ikh = Eigen::Matrix4d::Identity() - k * h;
-            p = ikh * p * ikh.transpose() + m.r * k * k.transpose();
-            z_prev = zk;
-            have_prev = true;
-            out[i] = x(3);
-        }
+        for (std::size_t i = 0; i < count; ++i) out[i] = ekf.step(z[done + i]);
         sink(std::span<const double>(out, count));
         done += count;
     }
@@ -622,6 +567,7 @@ struct Options {
     fs::path script;
     int reps = 5;
     std::size_t samples = std::size_t{1} << 21;
+    bool chain_only = false;
 };
 
 fs::path exe_folder() {
@@ -640,6 +586,8 @@ void usage(const Options& o, int code) {
                 "  --python PYTHON  interpreter with statsmodels for statsmodels_kf.py (default\n"
                 "                   /usr/bin/python3 when it exists)\n"
                 "  --no-python      skip statsmodels\n"
+                "  --chain          only the paper's chain (low-pass, temperature correction, "
+                "EKF)\n"
                 "  --script FILE    statsmodels_kf.py (default: the source tree's)\n",
                 o.plugins.c_str());
     std::exit(code);
@@ -661,6 +609,8 @@ Options parse(int argc, char** argv) {
             o.samples = static_cast<std::size_t>(std::max(10'000LL, std::atoll(argv[++i])));
         } else if (a == "--python" && has_value) {
             o.python = argv[++i];
+        } else if (a == "--chain") {
+            o.chain_only = true;
         } else if (a == "--no-python") {
             o.python.clear();
         } else if (a == "--script" && has_value) {
@@ -726,6 +676,168 @@ std::map<std::string, std::string> run_script(const std::string& command, std::s
 
 // ---------------------------------------------------------------------------------------------
 
+// ---------------------------------------------------------------------------------------------
+// The paper's chain: binary_source -> butterworth -> temperature_correction -> pseudo_model_ekf
+
+/// Figure 4's signal and offset read by a sensor 2 % too sensitive, whose offset also drifts
+/// with a temperature that swings 8 degC about 25 degC over the recording; interleaved z, T.
+std::vector<double> chain_recording(std::size_t n, const std::vector<double>& offset_poly) {
+    const std::vector<double> base = data_fig4(n, 5);
+    std::vector<double> zt(2 * n);
+    for (std::size_t i = 0; i < n; ++i) {
+        const double temperature =
+            25.0 + 8.0 * std::sin(2.0 * std::numbers::pi * static_cast<double>(i) /
+                                  static_cast<double>(n));
+        double b = 0.0;
+        for (std::size_t c = offset_poly.size(); c-- > 0;)
+            b = b * (temperature - 25.0) + offset_poly[c];
+        zt[2 * i] = 1.02 * base[i] + b;
+        zt[2 * i + 1] = temperature;
+    }
+    return zt;
+}
+
+std::string chain_graph(const fs::path& data, const std::string& offset_poly,
+                        const std::string& sink, bool reuse_covariance = true) {
+    return graph_header("the paper's chain", {"src.z -> lp -> tc.in", "src.temp -> tc.temperature",
+                                              "tc -> ekf.in", "ekf.signal -> sink"}) +
+           "[blocks.src]\ntype = \"binary_source\"\npath = " + toml_path(data) +
+           "\nchannels = [\"z\", \"temp\"]\nunits = [\"\", \"degC\"]\nsample_rate_hz = 100.0\n\n"
+           "[blocks.lp]\ntype = \"butterworth\"\norder = 4\ncutoff_hz = 10.0\n\n"
+           "[blocks.tc]\ntype = \"temperature_correction\"\nt_ref_degc = 25.0\noffset = " +
+           offset_poly +
+           "\nsensitivity = [1.02]\n\n"
+           "[blocks.ekf]\ntype = \"pseudo_model_ekf\"\noutputs = [\"signal\"]\n"
+           "signal_variance_per_step = 1e-3\nmeasurement_variance = 1e-4\nsensitivity = 1.0\n" +
+           (reuse_covariance ? "" : "reuse_converged_covariance = false\n") +
+           "\n[blocks.ekf.model]\n" + model_fig4 + "\n" + sink_block(sink);
+}
+
+/// The low-pass's sections as the block designed them (read from its plan summary), so that the
+/// hand-written loops run the very same coefficients.
+std::array<Biquad, 2> designed_sections(rt::PluginRegistry& registry, const fs::path& graph) {
+    rt::GraphRequest request;
+    request.graph = graph;
+    request.options.dry_run = true;
+    const rt::Plan plan = rt::prepare_graph(request, registry);
+    std::vector<Biquad> sections;
+    for (const auto& b : plan.blocks)
+        if (b.name == "lp")
+            for (const std::string& line : b.block->summary()) {
+                double c[6];
+                if (std::sscanf(line.c_str(), "  section %*d: %lf %lf %lf %lf %lf %lf", &c[0],
+                                &c[1], &c[2], &c[3], &c[4], &c[5]) == 6)
+                    sections.push_back({c[0], c[1], c[2], c[4], c[5]});
+            }
+    if (sections.size() != 2)
+        throw std::runtime_error("expected the butterworth block's 2 sections, read " +
+                                 std::to_string(sections.size()));
+    return {sections[0], sections[1]};
+}
+
+void paper_chain_rows(rt::PluginRegistry& registry, const TempFiles& temp, std::size_t n, int reps,
+                      std::vector<Row>& rows) {
+    const std::size_t chunk = rt::default_chunk_size;
+    const std::vector<double> offset_poly = {0.05, 0.01, -2e-4};
+    const std::string offset_text = "[0.05, 0.01, -2e-4]";
+    const fs::path data = temp.path("chain.f64");
+    const std::vector<double> zt = chain_recording(n, offset_poly);
+    write_binary(data, zt);
+    std::vector<double> z(n), temperature(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        z[i] = zt[2 * i];
+        temperature[i] = zt[2 * i + 1];
+    }
+    const fs::path graph = temp.write("chain.toml", chain_graph(data, offset_text, "null"));
+    ChainStages stages;
+    stages.sections = designed_sections(registry, graph);
+    stages.t_ref = 25.0;
+    stages.inv_k0 = 1.0 / 1.02; // as temperature_correction computes it
+    stages.offset = offset_poly;
+    const est::Model offset = parse_model(model_fig4);
+    const EkfModel em = ekf_model(offset, 0.01, 1.0, 1e-3, 1e-4, offset.default_initial_variance());
+
+    // Equal outputs: the two hand-written loops sample by sample, the graph by its statistics.
+    std::vector<double> eigen_out, scalar_out;
+    auto keep = [](std::vector<double>& into) {
+        return [&into](std::span<const double> c) { into.insert(into.end(), c.begin(), c.end()); };
+    };
+    auto keep_eigen = keep(eigen_out), keep_scalar = keep(scalar_out);
+    fused_chain<EigenEkf>(stages, em, z, temperature, chunk, keep_eigen);
+    fused_chain<ScalarEkf>(stages, em, z, temperature, chunk, keep_scalar);
+    double loops_apart = 0.0;
+    for (std::size_t i = 0; i < n; ++i)
+        loops_apart = std::max(loops_apart, relative_difference(scalar_out[i], eigen_out[i]));
+    Stats ref;
+    ref(scalar_out);
+    const auto check = run_graph(
+        registry, temp.write("chain_stats.toml", chain_graph(data, offset_text, "stats")));
+    const double graph_apart =
+        std::max(stats_difference("the paper's chain", check.result, ref),
+                 stats_difference(
+                     "the paper's chain, covariance recomputed",
+                     run_graph(registry, temp.write("chain_stats_full.toml",
+                                                    chain_graph(data, offset_text, "stats", false)))
+                         .result,
+                     ref));
+    std::printf("the paper's chain: Eigen and scalar fused loops agree sample by sample to %.1e; "
+                "the graph's mean, min and max agree with them to %.1e\n",
+                loops_apart, graph_apart);
+    if (!(loops_apart < 1e-9) || !(graph_apart < 1e-9))
+        throw std::runtime_error("the paper's chain: the graph and the fused loops disagree");
+
+    const fs::path source =
+        temp.write("chain_source.toml",
+                   graph_header("source", {"src.z -> sink", "src.temp -> sink2"}) +
+                       "[blocks.src]\ntype = \"binary_source\"\npath = " + toml_path(data) +
+                       "\nchannels = [\"z\", \"temp\"]\nsample_rate_hz = 100.0\n\n" +
+                       sink_block("null") + "[blocks.sink2]\ntype = \"null\"\n");
+    const auto nn = static_cast<std::uint64_t>(n);
+    Contest c;
+    c.add_graph("graph", registry, graph, nn);
+    c.add_graph("graph, recomputed", registry,
+                temp.write("chain_full.toml", chain_graph(data, offset_text, "null", false)), nn);
+    c.add_graph("source", registry, source, nn);
+    c.add_loop("eigen", [&] {
+        Discard d;
+        fused_chain<EigenEkf>(stages, em, z, temperature, chunk, d);
+    });
+    c.add_loop("scalar", [&] {
+        Discard d;
+        fused_chain<ScalarEkf>(stages, em, z, temperature, chunk, d);
+    });
+    est::PseudoModelOptions library_options;
+    library_options.dt = 0.01;
+    library_options.signal_variance_per_step = 1e-3;
+    library_options.measurement_variance = 1e-4;
+    library_options.reuse_fixed_point = false; // the kernel against the loop, step for step
+    c.add_loop("library", [&] {
+        Discard d;
+        const auto filter = est::make_pseudo_model_filter(offset, library_options);
+        chain_into_library(stages, *filter, z, temperature, chunk, d);
+    });
+    c.run(reps);
+    const double s = static_cast<double>(n);
+    rows.push_back({"the paper's chain (graph): lp -> tc -> ekf", msps(s, c.best("graph")),
+                    "fused loop, scalar-sparse EKF", msps(s, c.best("scalar")),
+                    c.best("scalar") / c.best("graph"), 0.8,
+                    "binary_source (z, T) -> butterworth 4 -> temperature_correction -> "
+                    "pseudo_model_ekf -> null"});
+    rows.push_back({"  the same", "", "fused loop, Eigen<4> EKF", msps(s, c.best("eigen")),
+                    c.best("eigen") / c.best("graph"), none, ""});
+    rows.push_back({"  covariance recomputed at every sample", msps(s, c.best("graph, recomputed")),
+                    "fused loop, scalar-sparse EKF", msps(s, c.best("scalar")),
+                    c.best("scalar") / c.best("graph, recomputed"), none,
+                    "reuse_converged_covariance = false: as the loop does"});
+    rows.push_back({"  hand lp, tc + the library's filter, recomputed", msps(s, c.best("library")),
+                    "fused loop, scalar-sparse EKF", msps(s, c.best("scalar")),
+                    c.best("scalar") / c.best("library"), none, "no runtime, no block"});
+    const double t_blocks = c.best("graph") - c.best("source");
+    rows.push_back({"  the three blocks (graph - source->null)", msps(s, t_blocks),
+                    "fused loop, scalar-sparse EKF", msps(s, c.best("scalar")),
+                    c.best("scalar") / t_blocks, none, ""});
+}
+
 int run(const Options& o) {
     const auto started = Clock::now();
     rt::PluginRegistry registry;
@@ -753,6 +865,12 @@ int run(const Options& o) {
                 ::sysconf(_SC_NPROCESSORS_ONLN));
 
     TempFiles temp;
+    if (o.chain_only) {
+        std::vector<Row> rows;
+        paper_chain_rows(registry, temp, n, reps, rows);
+        print_table(rows);
+        return 0;
+    }
     const est::Model m3 = parse_model(model_3), m6 = parse_model(model_6);
     const LinearModel<3> lm3 = matrices<3>(m3, dt);
     const LinearModel<6> lm6 = matrices<6>(m6, dt);
@@ -957,7 +1075,8 @@ int run(const Options& o) {
                         "skipped: block type not in the plugins"});
     } else {
         const est::Model offset = parse_model(model_fig4);
-        const EkfModel em = ekf_model(offset, 1.0, 1e-3, 1e-4, offset.default_initial_variance());
+        const EkfModel em =
+            ekf_model(offset, 0.01, 1.0, 1e-3, 1e-4, offset.default_initial_variance());
         const std::vector<double> ze = data_fig4(n, 4);
         const fs::path fe = temp.path("fig4.f64");
         write_binary(fe, ze);
@@ -992,6 +1111,10 @@ int run(const Options& o) {
                         "hand-written Eigen<4> EKF", msps(s, c.best("hand")),
                         c.best("hand") / t_block, 1.5, ""});
     }
+
+    // 5. The paper's chain, when the build has its blocks.
+    if (have_ekf && registry.find("butterworth") && registry.find("temperature_correction"))
+        paper_chain_rows(registry, temp, n, reps, rows);
 
     std::printf("\nratio = reference time / measured time (> 1: faster than the reference); "
                 "M/s = million samples per second\n");

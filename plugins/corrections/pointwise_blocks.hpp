@@ -328,9 +328,7 @@ private:
     // The temperature with gaps of up to hold_samples_ filled by the last valid value; the
     // span given when it has no gap to fill.
     std::span<const double> bridge_temperature(std::span<const double> t) {
-        std::size_t i = 0;
-        while (i < t.size() && !is_missing(t[i])) ++i;
-        if (i == t.size() && t.size() > 0) {
+        if (!any_missing(t) && t.size() > 0) { // one vectorized pass
             since_valid_ = 0;
             last_valid_ = t.back();
             return t;

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <span>
 #include <string>
 
 namespace sensorflow::estimators {
@@ -19,6 +20,14 @@ public:
         }
         ++predicted_;
         longest_ = std::max(longest_, ++run_);
+    }
+    /// One chunk of measurements: a missing one is a sample the filter only predicted.
+    void add(std::span<const double> measurements) {
+        if (!any_missing(measurements)) { // the common case, one vectorized pass
+            if (!measurements.empty()) run_ = 0;
+            return;
+        }
+        for (double z : measurements) add(is_missing(z));
     }
     std::uint64_t predicted() const { return predicted_; }
 

@@ -84,6 +84,12 @@ BlockSpec PseudoModelBlock::spec() {
                                "the signal's process noise per step when the gate opens (unit^2)")
                    .at_least(0)
                    .default_to(0.0))
+        .param(ParamSpec::boolean("reuse_converged_covariance",
+                                  "with a known sensitivity, the covariance does not depend on the "
+                                  "data: once it reaches its fixed point bit for bit it is kept "
+                                  "instead of recomputed (identical results); false: recompute it "
+                                  "at every sample, for comparisons")
+                   .default_to(true))
         .param(ParamSpec::string("noise_correlation",
                                  "modelled (correct), or ignored (the naive filter, for "
                                  "comparison: it double-counts the measurement noise)")
@@ -147,6 +153,7 @@ void PseudoModelBlock::start(StartContext& ctx) {
         options_.measurement_variance = p.real("measurement_variance");
     options_.adaptive_gate = p.real("adaptive_gate");
     options_.adaptive_signal_variance = p.real("adaptive_signal_variance");
+    options_.reuse_fixed_point = p.boolean("reuse_converged_covariance");
     options_.correlation = p.string("noise_correlation") == "ignored"
                                ? est::NoiseCorrelation::ignored
                                : est::NoiseCorrelation::modelled;
@@ -178,7 +185,6 @@ void PseudoModelBlock::start(StartContext& ctx) {
     const std::size_t c = ctx.chunk_size() * 2;
     if (need_state_) state_.resize(c * n_);
     if (need_covariance_) covariance_.resize(c * n_ * n_);
-    nis_.resize(c); // for the mean NIS, when no output asks for it
     row_.resize(static_cast<Eigen::Index>(offset_.state_size()));
 }
 
@@ -195,15 +201,9 @@ void PseudoModelBlock::process(ProcessContext& ctx) {
     for (std::size_t o = 0; o < outputs_.size(); ++o)
         if (outputs_[o].kind == Output::Kind::fixed)
             *fixed_spans[outputs_[o].index] = ctx.out(o).first(count);
-    if (out.nis.empty()) out.nis = std::span(nis_).first(count);
     const std::span<const double> times = irregular_ ? ctx.in_time(0) : std::span<const double>();
     filter_->run(ctx.in(0), out, times);
-    for (double z : ctx.in(0)) predictions_.add(is_missing(z));
-    for (std::size_t k = 0; k < count; ++k)
-        if (!std::isnan(out.nis[k])) {
-            nis_sum_ += out.nis[k];
-            ++observed_;
-        }
+    predictions_.add(ctx.in(0));
     if (!out.log_likelihood.empty())
         for (std::size_t k = 0; k < count; ++k) llf_sum_ += out.log_likelihood[k];
 
@@ -239,10 +239,11 @@ void PseudoModelBlock::process(ProcessContext& ctx) {
 
 void PseudoModelBlock::finish(FinishContext& ctx) {
     predictions_.report(ctx, name_);
-    if (observed_ == 0) return;
-    ctx.report("mean_nis", nis_sum_ / static_cast<double>(observed_));
+    const std::size_t observed = filter_->observed();
+    if (observed == 0) return;
+    ctx.report("mean_nis", filter_->nis_sum() / static_cast<double>(observed));
     if (log_likelihood_requested_) ctx.report("log_likelihood", llf_sum_);
-    ctx.report("observed_samples", static_cast<double>(observed_));
+    ctx.report("observed_samples", static_cast<double>(observed));
     ctx.report("final_sensitivity", filter_->state()(0));
     if (irregular_) ctx.report("discretizations", static_cast<double>(filter_->discretizations()));
     if (options_.adaptive_gate > 0.0)

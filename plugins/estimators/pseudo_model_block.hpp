@@ -38,10 +38,9 @@ private:
          log_likelihood_requested_ = false;
     std::size_t n_ = 0;
     // Per-chunk results, sized at start.
-    std::vector<double> state_, covariance_, nis_;
+    std::vector<double> state_, covariance_;
     estimation::RowVector row_;
-    double nis_sum_ = 0.0, llf_sum_ = 0.0;
-    std::uint64_t observed_ = 0;
+    double llf_sum_ = 0.0;
     PredictionCount predictions_;
     std::string name_;
 };

@@ -11,6 +11,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <functional>
 #include <iomanip>
@@ -518,4 +519,110 @@ TEST_CASE(
     CHECK(adaptive.adapted >= 1);
     CHECK(adaptive.static_rms < 1.1 * fixed.static_rms);
     CHECK(5 * adaptive.rise <= fixed.rise);
+}
+
+TEST_CASE("the structured pseudo-model kernel equals the dense EKF and the general code, and "
+          "reusing its converged covariance changes no bit") {
+    // Offset models read through their first state: the paper's ARMA (2 states), a
+    // Gauss-Markov process (1), an integrated random walk (2).
+    const char* models[] = {
+        paper_arma,
+        R"({ type = "gauss_markov", name = "gm", tau_s = 30.0, sigma = 0.05 })",
+        R"({ type = "integrated_random_walk", name = "drift", q = 1e-6, initial_variance = 1.0 })",
+    };
+    const std::vector<std::string> names = {
+        "signal",      "signal_std",      "offset",     "offset_std",
+        "sensitivity", "sensitivity_std", "innovation", "innovation_variance",
+        "nis",         "log_likelihood"};
+    const std::size_t count = 6000;
+    std::mt19937_64 rng(11);
+    std::normal_distribution<double> noise(0.0, 0.05);
+    std::vector<double> z(count);
+    for (std::size_t i = 0; i < count; ++i) // gaps of 1 and 3 samples, long clean stretches
+        z[i] = (i % 1500 == 700 || (i % 1500 >= 1200 && i % 1500 < 1203))
+                   ? std::nan("")
+                   : 1.2 * std::sin(0.01 * static_cast<double>(i)) + 0.3 + noise(rng);
+    for (const char* noise_model : models)
+        for (const bool modelled : {true, false}) {
+            CAPTURE(noise_model);
+            CAPTURE(modelled);
+            const est::Model model = offset_model(noise_model);
+            est::PseudoModelOptions o;
+            o.dt = 0.5;
+            o.sensitivity = 1.2; // known and constant
+            o.signal_variance_per_step = 1e-3;
+            o.measurement_variance = 4e-3;
+            o.correlation =
+                modelled ? est::NoiseCorrelation::modelled : est::NoiseCorrelation::ignored;
+            // Each filter's outputs, run in chunks of 1, 7 and the rest.
+            auto run = [&](bool structured, bool reuse) {
+                est::PseudoModelOptions so = o;
+                so.structured = structured;
+                so.reuse_fixed_point = reuse;
+                auto filter = est::make_pseudo_model_filter(model, so);
+                std::vector<std::vector<double>> out(names.size(), std::vector<double>(count));
+                std::size_t from = 0;
+                for (std::size_t n : {std::size_t{1}, std::size_t{7}, count - 8}) {
+                    est::PseudoModelOutputs po;
+                    std::span<double>* spans[] = {&po.signal,      &po.signal_std,
+                                                  &po.offset,      &po.offset_std,
+                                                  &po.sensitivity, &po.sensitivity_std,
+                                                  &po.innovation,  &po.innovation_variance,
+                                                  &po.nis,         &po.log_likelihood};
+                    for (std::size_t k = 0; k < names.size(); ++k)
+                        *spans[k] = std::span(out[k]).subspan(from, n);
+                    filter->run(std::span(z).subspan(from, n), po);
+                    from += n;
+                }
+                out.push_back({filter->nis_sum(), static_cast<double>(filter->observed())});
+                return out;
+            };
+            const auto reused = run(true, true), recomputed = run(true, false),
+                       general = run(false, false);
+            for (std::size_t k = 0; k <= names.size(); ++k) {
+                CAPTURE(k < names.size() ? names[k] : std::string("nis_sum, observed"));
+                std::size_t differing_bits = 0;
+                double worst = 0.0;
+                for (std::size_t i = 0; i < reused[k].size(); ++i) {
+                    const double a = reused[k][i], b = recomputed[k][i], g = general[k][i];
+                    differing_bits += std::memcmp(&a, &b, sizeof a) != 0;
+                    if (std::isnan(g)) {
+                        CHECK(std::isnan(a));
+                        continue;
+                    }
+                    worst = std::max(worst, std::abs(a - g) / (1.0 + std::abs(g)));
+                }
+                CHECK(differing_bits == 0); // reusing the fixed point changes nothing
+                CHECK(worst == 0.0);        // nor does the structured kernel
+            }
+            // And the dense textbook EKF, independently of the library's arithmetic.
+            DenseReference ref;
+            ref.phi_q = [&](double dt) {
+                est::Matrix phi(model.state_size(), model.state_size()), q = phi;
+                model.transition(dt, phi, q);
+                return std::pair{phi, q};
+            };
+            ref.h_o = est::RowVector::Zero(static_cast<Eigen::Index>(model.state_size()));
+            ref.h_o(0) = 1.0;
+            ref.q_a = o.signal_variance_per_step;
+            ref.r = *o.measurement_variance;
+            ref.modelled = modelled;
+            const auto no = static_cast<Eigen::Index>(model.state_size());
+            ref.x = est::Vector::Zero(no + 2);
+            ref.x(0) = o.sensitivity;
+            ref.x.segment(1, no) = model.initial_mean();
+            ref.p = est::Matrix::Zero(no + 2, no + 2);
+            ref.p.block(1, 1, no, no) = model.initial_covariance(o.dt);
+            ref.p(no + 1, no + 1) = model.default_initial_variance();
+            double worst_signal = 0.0, worst_std = 0.0;
+            for (std::size_t i = 0; i < count; ++i) {
+                ref.step(z[i], o.dt);
+                worst_signal = std::max(worst_signal, std::abs(reused[0][i] - ref.x(no + 1)) /
+                                                          (1.0 + std::abs(ref.x(no + 1))));
+                worst_std =
+                    std::max(worst_std, std::abs(reused[1][i] - std::sqrt(ref.p(no + 1, no + 1))));
+            }
+            CHECK(worst_signal < 1e-9);
+            CHECK(worst_std < 1e-9);
+        }
 }

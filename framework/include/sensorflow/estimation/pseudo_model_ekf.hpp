@@ -49,6 +49,7 @@
 #include "sensorflow/estimation/separate_compilation.hpp"
 
 #include <array>
+#include <bit>
 #include <cmath>
 #include <initializer_list>
 #include <limits>
@@ -86,6 +87,12 @@ struct PseudoModelOptions {
     double adaptive_gate = 0.0;
     double adaptive_signal_variance = 0.0; ///< per step, unit^2
     std::size_t cache_size = 4; ///< distinct sample periods kept discretized (irregular streams)
+    /// Use the structured kernel where the model allows it (see "Speed" above); false: the
+    /// general arithmetic for every model, which tests compare it with.
+    bool structured = true;
+    /// In the structured kernel, once the covariance reaches its fixed point bit for bit, keep
+    /// it instead of recomputing it (identical results; false: recompute at every sample).
+    bool reuse_fixed_point = true;
 };
 
 /// Where run() writes per-sample results (empty spans are skipped). n = state size.
@@ -117,6 +124,9 @@ public:
     virtual std::size_t discretizations() const = 0;
     /// Samples whose update used the adaptive signal noise (PseudoModelOptions::adaptive_gate).
     virtual std::size_t adaptations() const = 0;
+    /// The sum of the samples' NIS, in sample order, and how many samples were updated.
+    virtual double nis_sum() const = 0;
+    virtual std::size_t observed() const = 0;
     /// State names: "sensitivity", the offset model's "component.state"s, "signal".
     std::vector<std::string> state_names() const {
         std::vector<std::string> names{"sensitivity"};
@@ -161,7 +171,8 @@ struct PseudoModelWork {
     Array<size_if_fixed(N, N - 2)> h_o{}, prev_h_o{}, ko{}, xo{};
     double q_a = 0.0, q_k = 0.0, prev_z = 0.0;
     bool have_prev_z = false;
-    std::size_t samples = 0, adaptations = 0;
+    std::size_t samples = 0, adaptations = 0, observed = 0;
+    double nis_sum = 0.0;
 
     explicit PseudoModelWork(std::size_t n) {
         if constexpr (!fixed) {
@@ -223,6 +234,10 @@ public:
         take_transition(initial_);
         initial_.prev_h_o = initial_.h_o;
         work_ = initial_;
+        bool unit_row = no > 0 && initial_.h_o[0] == 1.0;
+        for (std::size_t i = 1; i < no; ++i) unit_row = unit_row && initial_.h_o[i] == 0.0;
+        structured_ = Work::fixed && options.structured && known_sensitivity_ && unit_row &&
+                      !model_.time_varying_output() && options.adaptive_gate == 0.0;
     }
     PseudoModelImpl(const PseudoModelImpl&) = delete;
     PseudoModelImpl& operator=(const PseudoModelImpl&) = delete;
@@ -245,6 +260,8 @@ public:
     double measurement_variance() const override { return r_; }
     std::size_t discretizations() const override { return cache_.computations(); }
     std::size_t adaptations() const override { return work_.adaptations; }
+    double nis_sum() const override { return work_.nis_sum; }
+    std::size_t observed() const override { return work_.observed; }
 
     void run(std::span<const double> z, const PseudoModelOutputs& out,
              std::span<const double> timestamps) override {
@@ -267,6 +284,10 @@ public:
                                           {out.nis, "nis"},
                                           {out.log_likelihood, "log_likelihood"}})
             require_output_size(e.first, count, 1, "pseudo-model", e.second);
+        if constexpr (Work::fixed && N >= 3) {
+            if (structured_ && timestamps.empty() && out.state.empty() && out.covariance.empty())
+                return run_structured(z, out);
+        }
         if (known_sensitivity_)
             run_with<true>(z, out, timestamps);
         else
@@ -377,6 +398,8 @@ private:
                     fail_sensitivity(sample, w.x[0]);
                 w.prev_z = zk;
                 w.have_prev_z = true;
+                w.nis_sum += nis;
+                ++w.observed;
             } else {
                 w.have_prev_z = false;
             }
@@ -384,6 +407,215 @@ private:
             ++w.samples;
             write(w, o, k, innovation, s, nis, llf);
         }
+    }
+
+    /// The structured kernel: a known constant sensitivity, an offset read through its first
+    /// state alone (H_o = [1, 0, ...]: ARMA, random walk, Gauss-Markov), a uniform stream, no
+    /// adaptation. The state and the upper triangle of P are local variables with the offset's
+    /// size M known to the compiler, and every product with a structural zero (k's row of P,
+    /// H_o's zeros, the Jacobian's zeros) is left out: what a hand-written filter for one model
+    /// computes. The remaining operations are run_on()'s, in its order, but for sums that
+    /// start at their first term instead of 0 (the same value but for the sign of a zero):
+    /// tests find the two equal.
+    ///
+    /// Its covariance does not depend on the data: with k known, F and H are constant, so P
+    /// follows the Riccati recursion alone, which the filter steps through until a sample's P
+    /// is bit for bit the previous sample's. From there on every later P, S and gain is that
+    /// one too, exactly (the same arithmetic on the same operands), until a missing sample
+    /// changes the recursion: the kernel then only updates the state, with the same operations
+    /// the full step would make, so the results are identical and the division and the
+    /// covariance arithmetic are gone from the loop. (Unlike a steady-state approximation that
+    /// freezes the gain once P changes by less than a tolerance, nothing is approximated.)
+    void run_structured(std::span<const double> z, const PseudoModelOutputs& out) {
+        const PseudoModelOutputs o = out; // not reloaded after each store into the outputs
+        constexpr std::size_t M = static_cast<std::size_t>(N) - 2, A = M + 1;
+        Work& w = work_;
+        std::array<double, M> xo, poa, pht_o;
+        std::array<double, M*(M + 1) / 2> poo;
+        std::array<double, M * M> phi, phi_p;
+        std::array<double, M*(M + 1) / 2> q;
+        auto oo = [](std::size_t i, std::size_t j) { // P_oo(i, j), i <= j, packed
+            return packed_upper(M, i, j);
+        };
+        for (std::size_t i = 0; i < M; ++i) {
+            xo[i] = w.x[1 + i];
+            poa[i] = p(w, 1 + i, A);
+            for (std::size_t j = i; j < M; ++j) {
+                poo[oo(i, j)] = p(w, 1 + i, 1 + j);
+                q[oo(i, j)] = w.q[packed_upper(M, i, j)];
+            }
+            for (std::size_t j = 0; j < M; ++j) phi[i * M + j] = w.phi[i * M + j];
+        }
+        double a = w.x[A], paa = p(w, A, A);
+        const double k = w.x[0], inv_k = 1.0 / w.x[0], r = r_;
+        const double q_measured = w.q_a + (options_.correlation == NoiseCorrelation::ignored
+                                               ? r * inv_k * inv_k
+                                               : 0.0),
+                     q_unmeasured = w.q_a + r * inv_k * inv_k;
+        const double k_std = std::sqrt(std::max(0.0, w.p[0]));
+        double prev_z = w.prev_z, nis_sum = w.nis_sum;
+        bool have_prev = w.have_prev_z;
+        std::size_t sample = w.samples, observed = w.observed;
+        constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+        const bool want_llf = !o.log_likelihood.empty();
+        auto symmetric = [&](std::size_t i, std::size_t j) {
+            return i <= j ? poo[oo(i, j)] : poo[oo(j, i)];
+        };
+        // The fixed point of the recursion, once reached: the previous sample's P after its
+        // update (when that sample was a full step of the same kind), and what it gives.
+        std::array<double, M*(M + 1) / 2> last_poo{};
+        std::array<double, M> last_poa{};
+        double last_paa = 0.0, fixed_s = 0.0, fixed_inv_s = 0.0, fixed_pht_a = 0.0;
+        std::array<double, M> fixed_pht_o{};
+        bool last_full = false, fixed = false;
+        const bool reuse = options_.reuse_fixed_point;
+        auto same_bits = [](double x, double y) {
+            return std::bit_cast<std::uint64_t>(x) == std::bit_cast<std::uint64_t>(y);
+        };
+        auto emit = [&](std::size_t n, double innovation, double s, double nis, double llf) {
+            if (!o.signal.empty()) o.signal[n] = a;
+            if (!o.signal_std.empty()) o.signal_std[n] = std::sqrt(std::max(0.0, paa));
+            if (!o.sensitivity.empty()) o.sensitivity[n] = k;
+            if (!o.sensitivity_std.empty()) o.sensitivity_std[n] = k_std;
+            if (!o.offset.empty()) o.offset[n] = xo[0];
+            if (!o.offset_std.empty()) o.offset_std[n] = std::sqrt(std::max(0.0, poo[oo(0, 0)]));
+            if (!o.innovation.empty()) o.innovation[n] = innovation;
+            if (!o.innovation_variance.empty()) o.innovation_variance[n] = s;
+            if (!o.nis.empty()) o.nis[n] = nis;
+            if (!o.log_likelihood.empty()) o.log_likelihood[n] = llf;
+        };
+        // Predicts the state (the covariance is the caller's); false when the signal's
+        // prediction is not finite.
+        auto predict_state = [&] {
+            const double a_next = have_prev ? (prev_z - xo[0]) * inv_k : a;
+            std::array<double, M> next;
+            for (std::size_t i = 0; i < M; ++i) {
+                double v = phi[i * M] * xo[0];
+                for (std::size_t j = 1; j < M; ++j) v += phi[i * M + j] * xo[j];
+                next[i] = v;
+            }
+            xo = next;
+            a = a_next;
+            return std::isfinite(a_next);
+        };
+        // No try block: a handler would take the locals' addresses and keep them out of
+        // registers. A failure leaves the filter as it was before this call.
+        for (std::size_t n = 0; n < z.size(); ++n, ++sample) {
+            const double zk = z[n];
+            if (reuse && fixed && have_prev &&
+                !std::isnan(zk)) { // P, S and the gain are the fixed point's
+                if (!predict_state()) fail_signal_prediction(sample);
+                const double innovation = zk - (k * a + xo[0]);
+                const double gain = innovation * fixed_inv_s;
+                for (std::size_t i = 0; i < M; ++i) xo[i] += fixed_pht_o[i] * gain;
+                a += fixed_pht_a * gain;
+                const double nis = innovation * gain;
+                const double llf =
+                    want_llf ? -0.5 * (std::log(2.0 * std::numbers::pi) + std::log(fixed_s) + nis)
+                             : 0.0;
+                prev_z = zk;
+                nis_sum += nis;
+                ++observed;
+                emit(n, innovation, fixed_s, nis, llf);
+                continue;
+            }
+            fixed = false;
+            const bool full = have_prev && !std::isnan(zk); // the recursion's usual step
+
+            // Predict (run_on's predict() with J = [-1/k, 0, ...] or 0).
+            for (std::size_t i = 0; i < M; ++i)
+                for (std::size_t j = 0; j < M; ++j) {
+                    double t = phi[i * M] * symmetric(0, j);
+                    for (std::size_t l = 1; l < M; ++l) t += phi[i * M + l] * symmetric(l, j);
+                    phi_p[i * M + j] = t;
+                }
+            double new_aa;
+            std::array<double, M> pj; // P_oo J_o' + f_aa P_oa
+            if (have_prev) {
+                new_aa = q_measured + -inv_k * (poo[oo(0, 0)] * -inv_k);
+                for (std::size_t i = 0; i < M; ++i) pj[i] = symmetric(i, 0) * -inv_k;
+            } else {
+                new_aa = paa + q_unmeasured;
+                pj = poa;
+            }
+            for (std::size_t i = 0; i < M; ++i) { // P_oa' = Phi pj
+                double v = phi[i * M] * pj[0];
+                for (std::size_t j = 1; j < M; ++j) v += phi[i * M + j] * pj[j];
+                poa[i] = v;
+            }
+            if (!predict_state()) fail_signal_prediction(sample);
+            for (std::size_t i = 0; i < M; ++i)
+                for (std::size_t j = i; j < M; ++j) {
+                    double v = q[oo(i, j)];
+                    for (std::size_t l = 0; l < M; ++l) v += phi_p[i * M + l] * phi[j * M + l];
+                    poo[oo(i, j)] = v;
+                }
+            paa = new_aa;
+
+            // Update with H = [1, 0, ..., k] on [o, a].
+            double nis = nan, llf = 0.0, innovation = nan, s = nan;
+            if (!std::isnan(zk)) {
+                innovation = zk - (k * a + xo[0]);
+                for (std::size_t i = 0; i < M; ++i) pht_o[i] = symmetric(i, 0) + poa[i] * k;
+                const double pht_a = poa[0] + paa * k;
+                s = (r + pht_o[0]) + k * pht_a;
+                if (!(s > 0.0) || !std::isfinite(s)) fail_innovation_variance(sample, s);
+                const double inv_s = 1.0 / s, gain = innovation * inv_s;
+                for (std::size_t i = 0; i < M; ++i) xo[i] += pht_o[i] * gain;
+                a += pht_a * gain;
+                for (std::size_t i = 0; i < M; ++i) {
+                    const double scaled = pht_o[i] * inv_s;
+                    for (std::size_t j = i; j < M; ++j) poo[oo(i, j)] -= scaled * pht_o[j];
+                    poa[i] -= scaled * pht_a;
+                }
+                paa -= pht_a * inv_s * pht_a;
+                nis = innovation * gain;
+                if (want_llf) llf = -0.5 * (std::log(2.0 * std::numbers::pi) + std::log(s) + nis);
+                prev_z = zk;
+                have_prev = true;
+                nis_sum += nis;
+                ++observed;
+                if (full) {
+                    fixed = last_full && same_bits(paa, last_paa);
+                    for (std::size_t i = 0; i < M; ++i) {
+                        fixed = fixed && same_bits(poa[i], last_poa[i]);
+                        for (std::size_t j = i; j < M; ++j)
+                            fixed = fixed && same_bits(poo[oo(i, j)], last_poo[oo(i, j)]);
+                    }
+                    last_poo = poo;
+                    last_poa = poa;
+                    last_paa = paa;
+                    fixed_s = s;
+                    fixed_inv_s = inv_s;
+                    fixed_pht_o = pht_o;
+                    fixed_pht_a = pht_a;
+                }
+            } else {
+                have_prev = false;
+            }
+            last_full = full;
+            emit(n, innovation, s, nis, llf);
+        }
+        store(xo, poa, poo, a, paa, prev_z, have_prev, sample, observed, nis_sum);
+    }
+    template <std::size_t M>
+    void store(const std::array<double, M>& xo, const std::array<double, M>& poa,
+               const std::array<double, M*(M + 1) / 2>& poo, double a, double paa, double prev_z,
+               bool have_prev, std::size_t samples, std::size_t observed, double nis_sum) {
+        Work& w = work_;
+        const std::size_t A = M + 1;
+        for (std::size_t i = 0; i < M; ++i) {
+            w.x[1 + i] = xo[i];
+            p(w, 1 + i, A) = poa[i];
+            for (std::size_t j = i; j < M; ++j) p(w, 1 + i, 1 + j) = poo[packed_upper(M, i, j)];
+        }
+        w.x[A] = a;
+        p(w, A, A) = paa;
+        w.prev_z = prev_z;
+        w.have_prev_z = have_prev;
+        w.samples = samples;
+        w.observed = observed;
+        w.nis_sum = nis_sum;
     }
 
     // The loaders write into staged_, never into the run's Work: a call that took the Work's
@@ -555,6 +787,7 @@ private:
     double r_;
     Matrix h_dyn_;
     bool known_sensitivity_;
+    bool structured_ = false; ///< run_structured() applies (set once, so chunks agree)
     Work initial_, work_, staged_;
     double loaded_dt_ = std::numeric_limits<double>::quiet_NaN();
     double last_t_ = 0.0;
