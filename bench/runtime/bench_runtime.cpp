@@ -77,6 +77,22 @@ inline double chain5(const ChainParams& p, double x) {
     return (((x * p.k1 + p.c1) * p.k2) + p.c2) * p.k3;
 }
 
+// scale_offset -> polynomial -> clip -> unit_convert (deg/s to rad/s) -> gain.
+struct MixedParams {
+    double scale = 0.9, offset = 0.1, centre = 0.3, c0 = 0.1, c1 = 1.0, c2 = -0.02;
+    double lo = -5.0, hi = 5.0, to_rad = std::numbers::pi / 180.0, k = 2.0;
+};
+
+inline double mixed5(const MixedParams& p, double x) {
+    const double v = p.scale * x + p.offset, t = v - p.centre;
+    double y = 0.0;
+    y = y * t + p.c2;
+    y = y * t + p.c1;
+    y = y * t + p.c0;
+    y = y < p.lo ? p.lo : (y > p.hi ? p.hi : y);
+    return p.k * (p.to_rad * y + 0.0);
+}
+
 /// The `constant` source into a null sink: fill a chunk-sized buffer, chunk after chunk.
 template <class Sink>
 void ref_fill(std::uint64_t n, std::size_t chunk, Sink& sink) {
@@ -104,6 +120,23 @@ void ref_chain(std::uint64_t n, std::size_t chunk, Sink& sink) {
         for (std::size_t i = 0; i < m; ++i) xs[i] = value;
         escape(xs);
         for (std::size_t i = 0; i < m; ++i) ys[i] = chain5(p, xs[i]);
+        sink(std::span<const double>(ys, m));
+        done += m;
+    }
+}
+
+/// The 5 mixed blocks fused into one pass, as ref_chain.
+template <class Sink>
+void ref_mixed(std::uint64_t n, std::size_t chunk, Sink& sink) {
+    const double value = opaque(constant_value);
+    const MixedParams p = opaque(MixedParams{});
+    double* xs = scratch(0, chunk);
+    double* ys = scratch(1, chunk);
+    for (std::uint64_t done = 0; done < n;) {
+        const std::size_t m = static_cast<std::size_t>(std::min<std::uint64_t>(chunk, n - done));
+        for (std::size_t i = 0; i < m; ++i) xs[i] = value;
+        escape(xs);
+        for (std::size_t i = 0; i < m; ++i) ys[i] = mixed5(p, xs[i]);
         sink(std::span<const double>(ys, m));
         done += m;
     }
@@ -266,7 +299,7 @@ std::string graph_header(const std::string& name, const std::vector<std::string>
     return s + "]\n\n";
 }
 
-enum class Shape { source_null, chain, sine_chain, sine_product, csv };
+enum class Shape { source_null, chain, mixed, sine_chain, sine_product, csv };
 
 /// The graph for a benchmark; `sink` is "null" when timed, "stats" when verified.
 std::string graph_text(Shape shape, std::uint64_t n, const std::string& sink,
@@ -278,6 +311,20 @@ std::string graph_text(Shape shape, std::uint64_t n, const std::string& sink,
     case Shape::chain:
         return graph_header("5 trivial blocks", {"src -> g1 -> o1 -> g2 -> o2 -> g3 -> sink"}) +
                constant_block("src", n) + chain_blocks() + plain_block("sink", sink);
+    case Shape::mixed: {
+        const MixedParams p;
+        return graph_header("5 mixed blocks", {"src -> so -> p -> c", "c.out -> u -> g -> sink"}) +
+               constant_block("src", n) +
+               "[blocks.so]\ntype = \"scale_offset\"\nscale = " + toml_real(p.scale) +
+               "\noffset = " + toml_real(p.offset) +
+               "\n\n[blocks.p]\ntype = \"polynomial\"\ncoefficients = [" + toml_real(p.c0) + ", " +
+               toml_real(p.c1) + ", " + toml_real(p.c2) + "]\ncentre = " + toml_real(p.centre) +
+               "\n\n[blocks.c]\ntype = \"clip\"\nmin = " + toml_real(p.lo) +
+               "\nmax = " + toml_real(p.hi) +
+               "\n\n[blocks.u]\ntype = \"unit_convert\"\nfrom = \"deg/s\"\nto = \"rad/s\"\n\n"
+               "[blocks.g]\ntype = \"gain\"\nk = " +
+               toml_real(p.k) + "\n\n" + plain_block("sink", sink);
+    }
     case Shape::sine_chain:
         return graph_header("sine, 5 trivial blocks",
                             {"src -> g1 -> o1 -> g2 -> o2 -> g3 -> sink"}) +
@@ -562,6 +609,8 @@ int run(const Options& o) {
                    [](std::uint64_t k, std::size_t c, Stats& s) { ref_chain(k, c, s); });
             verify("5 trivial blocks (separate passes)", Shape::chain,
                    [](std::uint64_t k, std::size_t c, Stats& s) { ref_passes(k, c, s); });
+            verify("5 mixed blocks", Shape::mixed,
+                   [](std::uint64_t k, std::size_t c, Stats& s) { ref_mixed(k, c, s); });
         }
         if (o.runs("work")) {
             verify("sine, 5 blocks", Shape::sine_chain,
@@ -624,13 +673,29 @@ int run(const Options& o) {
                       chain[c].passes / chain[c].runtime);
             if (chunks[c] == default_chunk) {
                 goals.push_back({"5 trivial blocks, ratio at chunk 4096",
-                                 chain[c].reference / chain[c].runtime, 0.5, false});
+                                 chain[c].reference / chain[c].runtime, 0.8, false});
                 goals.push_back({"5 trivial blocks, ns per sample per block at chunk 4096",
                                  (chain[c].runtime - chain[c].reference) /
                                      (static_cast<double>(n_trivial) * 5) * 1e9,
                                  0.5, true});
             }
         }
+    }
+
+    // 3: five blocks of other kinds, which the fused pass dispatches step by step.
+    if (o.runs("trivial")) {
+        const fs::path g_mixed =
+            temp.write("mixed.toml", graph_text(Shape::mixed, n_trivial, "null"));
+        print_head("5 mixed blocks: constant -> scale_offset -> polynomial -> clip -> "
+                   "unit_convert -> gain -> null\nvs one fused loop (source fill + one fused pass)",
+                   "");
+        const Measurement m = measure(registry, g_mixed, default_chunk, n_trivial, reps, [&] {
+            Discard d;
+            ref_mixed(n_trivial, default_chunk, d);
+        });
+        print_row("5 mixed blocks", default_chunk, n_trivial, m, 5);
+        goals.push_back(
+            {"5 mixed blocks, ratio at chunk 4096", m.reference / m.runtime, 0.8, false});
     }
 
     // 4: blocks doing real work.

@@ -145,11 +145,20 @@ template <class F>
     }
 }
 
-// The sum of a batch is NaN when one of its samples is (or, rarely, when it holds both
-// infinities: the caller then scans the batch's chunk and finds nothing). Cheaper than a
-// comparison per pair.
-[[gnu::always_inline]] inline Pair batch_sum(const Batch& v) {
-    return ((v.p0 + v.p1) + (v.p2 + v.p3)) + ((v.p4 + v.p5) + (v.p6 + v.p7));
+// Lanes where a or b is NaN: one instruction for two pairs on x86 (cmpunordpd), off the
+// additions' pipes that the steps keep busy.
+[[gnu::always_inline]] inline PairMask unordered(Pair a, Pair b) {
+#if defined(__SSE2__)
+    return reinterpret_cast<PairMask>(__builtin_ia32_cmpunordpd(a, b));
+#else
+    return (a != a) | (b != b);
+#endif
+}
+
+// Lanes where a sample of the batch is NaN.
+[[gnu::always_inline]] inline PairMask missing_lanes(const Batch& v) {
+    return (unordered(v.p0, v.p1) | unordered(v.p2, v.p3)) |
+           (unordered(v.p4, v.p5) | unordered(v.p6, v.p7));
 }
 
 bool is_affine_class(const FusedOperation& op) {
@@ -161,7 +170,8 @@ bool is_affine_class(const FusedOperation& op) {
 // the number of steps known to the compiler: no dispatch, the samples interleaved as a
 // hand-written loop has them. Every step is v = m v + s, with m = 1 for a shift and s = -0 for a
 // scale: x * 1 and x + (-0) are x exactly, for every x (+0 + -0 is +0, -0 + -0 is -0).
-template <std::size_t K>
+// TailScale: the last step is a scale (a gain ending the chain), whose -0 is not added.
+template <std::size_t K, bool TailScale>
 bool run_affine(std::span<const FusedOperation> operations, const double* head, double* out,
                 std::size_t count) {
     Pair m[K], s[K];
@@ -172,26 +182,28 @@ bool run_affine(std::span<const FusedOperation> operations, const double* head, 
     }
     PairMask nan{0, 0};
     std::size_t i = 0;
-    for (; i + 8 <= count; i += 8) {
-        Pair v0 = load(head + i), v1 = load(head + i + 2), v2 = load(head + i + 4),
-             v3 = load(head + i + 6);
+    for (; i + batch <= count; i += batch) {
+        Batch v{};
+        each(v, [&](Pair, std::size_t j) { return load(head + i + j); });
         for (std::size_t k = 0; k < K; ++k) {
-            v0 = m[k] * v0 + s[k];
-            v1 = m[k] * v1 + s[k];
-            v2 = m[k] * v2 + s[k];
-            v3 = m[k] * v3 + s[k];
+            each(v, [&](Pair x, std::size_t) { return m[k] * x; });
+            if (TailScale && k + 1 == K) break;
+            each(v, [&](Pair x, std::size_t) { return x + s[k]; });
         }
-        store(out + i, v0);
-        store(out + i + 2, v1);
-        store(out + i + 4, v2);
-        store(out + i + 6, v3);
-        const Pair sum = (v0 + v1) + (v2 + v3); // NaN when one is (see batch_sum)
-        nan |= sum != sum;
+        each(v, [&](Pair x, std::size_t j) {
+            store(out + i + j, x);
+            return x;
+        });
+        nan |= missing_lanes(v);
     }
     bool missing = (nan[0] | nan[1]) != 0;
     for (; i < count; ++i) {
         double v = head[i];
-        for (std::size_t k = 0; k < K; ++k) v = m[k][0] * v + s[k][0];
+        for (std::size_t k = 0; k < K; ++k) {
+            v = m[k][0] * v;
+            if (TailScale && k + 1 == K) break;
+            v = v + s[k][0];
+        }
         out[i] = v;
         missing = missing || is_missing(v);
     }
@@ -202,22 +214,34 @@ bool run_affine(std::span<const FusedOperation> operations, const double* head, 
 
 bool run_fused(std::span<const FusedOperation> operations, const double* head,
                std::span<const double* const> operands, double* out, std::size_t count) {
-    if (std::all_of(operations.begin(), operations.end(), is_affine_class)) {
-        switch (operations.size()) {
-        case 1:
-            return run_affine<1>(operations, head, out, count);
+    if (std::all_of(operations.begin(), operations.end(), is_affine_class) &&
+        operations.size() <= 6) {
+        const bool tail_scale = operations.back().step.kind == Kind::scale;
+        switch (operations.size() * 2 + tail_scale) {
         case 2:
-            return run_affine<2>(operations, head, out, count);
+            return run_affine<1, false>(operations, head, out, count);
         case 3:
-            return run_affine<3>(operations, head, out, count);
+            return run_affine<1, true>(operations, head, out, count);
         case 4:
-            return run_affine<4>(operations, head, out, count);
+            return run_affine<2, false>(operations, head, out, count);
         case 5:
-            return run_affine<5>(operations, head, out, count);
+            return run_affine<2, true>(operations, head, out, count);
         case 6:
-            return run_affine<6>(operations, head, out, count);
+            return run_affine<3, false>(operations, head, out, count);
+        case 7:
+            return run_affine<3, true>(operations, head, out, count);
+        case 8:
+            return run_affine<4, false>(operations, head, out, count);
+        case 9:
+            return run_affine<4, true>(operations, head, out, count);
+        case 10:
+            return run_affine<5, false>(operations, head, out, count);
+        case 11:
+            return run_affine<5, true>(operations, head, out, count);
+        case 12:
+            return run_affine<6, false>(operations, head, out, count);
         default:
-            break; // longer ones are dispatched step by step
+            return run_affine<6, true>(operations, head, out, count);
         }
     }
     std::vector<std::uint64_t> clamped(operations.size(), 0);
@@ -235,8 +259,7 @@ bool run_fused(std::span<const FusedOperation> operations, const double* head,
             store(out + i + j, x);
             return x;
         });
-        const Pair sum = batch_sum(v);
-        nan |= sum != sum;
+        nan |= missing_lanes(v);
     }
     bool missing = (nan[0] | nan[1]) != 0;
     for (; i < count; ++i) {

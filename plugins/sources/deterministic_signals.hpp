@@ -17,7 +17,8 @@ public:
 private:
     void configure(const Parameters& p) override { value_ = p.real("value"); }
     void generate(std::span<double> out, std::uint64_t) override {
-        for (double& v : out) v = value_;
+        const double value = value_; // a local: the stores could alias the member
+        for (double& v : out) v = value;
     }
     double value_ = 0.0;
 };
