@@ -3,6 +3,7 @@
 
 #include <sensorflow/estimation/model_toml.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 namespace sensorflow::estimators {
@@ -141,6 +142,12 @@ void KalmanBlock::track_time_steps(std::span<const double> times) {
 
 void KalmanBlock::gather(const ProcessContext& ctx, std::size_t count) {
     if (!per_step_components_.empty()) track_time_steps(ctx.in_time(0).first(count));
+    if (m_ == 1) { // one measurement: a copy, and one vectorized pass for the predictions
+        const std::span<const double> z = ctx.in(0).first(count);
+        std::copy(z.begin(), z.end(), z_.begin());
+        predictions_.add(z);
+        return;
+    }
     for (std::size_t k = 0; k < count; ++k) {
         bool observed = false;
         for (std::size_t c = 0; c < m_; ++c) {

@@ -248,6 +248,8 @@ void PseudoModelBlock::finish(FinishContext& ctx) {
     if (irregular_) ctx.report("discretizations", static_cast<double>(filter_->discretizations()));
     if (options_.adaptive_gate > 0.0)
         ctx.report("adaptations", static_cast<double>(filter_->adaptations()));
+    if (const auto at = filter_->covariance_fixed_point())
+        ctx.report("covariance_fixed_point_sample", static_cast<double>(*at));
 }
 
 std::vector<std::string> PseudoModelBlock::summary() const {

@@ -575,6 +575,16 @@ TEST_CASE("the structured pseudo-model kernel equals the dense EKF and the gener
                     from += n;
                 }
                 out.push_back({filter->nis_sum(), static_cast<double>(filter->observed())});
+                // The paper's model reaches the recursion's fixed point, so that the reuse is
+                // what is tested; the others may or may not within this recording.
+                if (structured && reuse && noise_model == paper_arma) {
+                    REQUIRE(filter->covariance_fixed_point().has_value());
+                    CHECK(*filter->covariance_fixed_point() < 700); // before the first gap
+                }
+                if (!structured || !reuse) CHECK_FALSE(filter->covariance_fixed_point());
+                if (filter->covariance_fixed_point())
+                    MESSAGE(std::string(noise_model).substr(0, 40), " modelled ", modelled,
+                            ": fixed point at sample ", *filter->covariance_fixed_point());
                 return out;
             };
             const auto reused = run(true, true), recomputed = run(true, false),

@@ -127,6 +127,9 @@ public:
     /// The sum of the samples' NIS, in sample order, and how many samples were updated.
     virtual double nis_sum() const = 0;
     virtual std::size_t observed() const = 0;
+    /// The first sample whose covariance was the recursion's fixed point, reused from then on
+    /// (the structured kernel only; see run_structured), if any.
+    virtual std::optional<std::size_t> covariance_fixed_point() const = 0;
     /// State names: "sensitivity", the offset model's "component.state"s, "signal".
     std::vector<std::string> state_names() const {
         std::vector<std::string> names{"sensitivity"};
@@ -172,6 +175,7 @@ struct PseudoModelWork {
     double q_a = 0.0, q_k = 0.0, prev_z = 0.0;
     bool have_prev_z = false;
     std::size_t samples = 0, adaptations = 0, observed = 0;
+    std::optional<std::size_t> fixed_point;
     double nis_sum = 0.0;
 
     explicit PseudoModelWork(std::size_t n) {
@@ -262,6 +266,7 @@ public:
     std::size_t adaptations() const override { return work_.adaptations; }
     double nis_sum() const override { return work_.nis_sum; }
     std::size_t observed() const override { return work_.observed; }
+    std::optional<std::size_t> covariance_fixed_point() const override { return work_.fixed_point; }
 
     void run(std::span<const double> z, const PseudoModelOutputs& out,
              std::span<const double> timestamps) override {
@@ -469,6 +474,7 @@ private:
         std::array<double, M> fixed_pht_o{};
         bool last_full = false, fixed = false;
         const bool reuse = options_.reuse_fixed_point;
+        std::optional<std::size_t> fixed_point = w.fixed_point;
         auto same_bits = [](double x, double y) {
             return std::bit_cast<std::uint64_t>(x) == std::bit_cast<std::uint64_t>(y);
         };
@@ -582,6 +588,7 @@ private:
                         for (std::size_t j = i; j < M; ++j)
                             fixed = fixed && same_bits(poo[oo(i, j)], last_poo[oo(i, j)]);
                     }
+                    if (fixed && !fixed_point) fixed_point = sample + 1;
                     last_poo = poo;
                     last_poa = poa;
                     last_paa = paa;
@@ -597,6 +604,7 @@ private:
             emit(n, innovation, s, nis, llf);
         }
         store(xo, poa, poo, a, paa, prev_z, have_prev, sample, observed, nis_sum);
+        if (reuse) w.fixed_point = fixed_point;
     }
     template <std::size_t M>
     void store(const std::array<double, M>& xo, const std::array<double, M>& poa,
