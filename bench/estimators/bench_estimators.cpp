@@ -9,6 +9,7 @@
 // (timed, its buffer set-up included). Before timing, each graph runs once into a `stats` sink
 // whose count, mean, min and max are compared with the hand-written filter's.
 #include "common/bench_harness.hpp"
+#include "common/designed_sections.hpp"
 #include "paper_chain.hpp"
 #include "runtime/executor.hpp"
 #include "runtime/session.hpp"
@@ -713,28 +714,6 @@ std::string chain_graph(const fs::path& data, const std::string& offset_poly,
            "\n[blocks.ekf.model]\n" + model_fig4 + "\n" + sink_block(sink);
 }
 
-/// The low-pass's sections as the block designed them (read from its plan summary), so that the
-/// hand-written loops run the very same coefficients.
-std::array<Biquad, 2> designed_sections(rt::PluginRegistry& registry, const fs::path& graph) {
-    rt::GraphRequest request;
-    request.graph = graph;
-    request.options.dry_run = true;
-    const rt::Plan plan = rt::prepare_graph(request, registry);
-    std::vector<Biquad> sections;
-    for (const auto& b : plan.blocks)
-        if (b.name == "lp")
-            for (const std::string& line : b.block->summary()) {
-                double c[6];
-                if (std::sscanf(line.c_str(), "  section %*d: %lf %lf %lf %lf %lf %lf", &c[0],
-                                &c[1], &c[2], &c[3], &c[4], &c[5]) == 6)
-                    sections.push_back({c[0], c[1], c[2], c[4], c[5]});
-            }
-    if (sections.size() != 2)
-        throw std::runtime_error("expected the butterworth block's 2 sections, read " +
-                                 std::to_string(sections.size()));
-    return {sections[0], sections[1]};
-}
-
 void paper_chain_rows(rt::PluginRegistry& registry, const TempFiles& temp, std::size_t n, int reps,
                       std::vector<Row>& rows) {
     const std::size_t chunk = rt::default_chunk_size;
@@ -750,7 +729,11 @@ void paper_chain_rows(rt::PluginRegistry& registry, const TempFiles& temp, std::
     }
     const fs::path graph = temp.write("chain.toml", chain_graph(data, offset_text, "null"));
     ChainStages stages;
-    stages.sections = designed_sections(registry, graph);
+    const std::vector<Biquad> sections = designed_sections(registry, graph, "lp");
+    if (sections.size() != 2)
+        throw std::runtime_error("expected the butterworth block's 2 sections, read " +
+                                 std::to_string(sections.size()));
+    stages.sections = {sections[0], sections[1]};
     stages.t_ref = 25.0;
     stages.inv_k0 = 1.0 / 1.02; // as temperature_correction computes it
     stages.offset = offset_poly;

@@ -8,6 +8,7 @@
 #pragma once
 
 #include "common/bench_harness.hpp"
+#include "common/designed_sections.hpp"
 
 #include <sensorflow/estimation/model.hpp>
 #include <sensorflow/estimation/pseudo_model_ekf.hpp>
@@ -175,10 +176,6 @@ private:
     bool have_prev_ = false;
 };
 
-struct Biquad {
-    double b0, b1, b2, a1, a2;
-};
-
 /// The chain's deterministic stages: the low-pass as the butterworth block computes it (the
 /// recurrence y = ((b0 x + b1 x1) + q) - a1 y1, q' = b2 x1 - a2 y1, from zero state) and the
 /// temperature correction as temperature_correction computes it.
@@ -188,33 +185,48 @@ struct ChainStages {
     std::vector<double> offset; ///< b_0, b_1, ...
 };
 
+/// The low-pass and the temperature correction on one sample, their state in locals of the
+/// loop that owns this object.
+class ChainFront {
+public:
+    explicit ChainFront(const ChainStages& stages)
+        : st_(opaque(stages))
+        , a_(st_.sections[0])
+        , b_(st_.sections[1]) {}
+
+    [[gnu::always_inline]] double step(double x, double temperature) {
+        const double ya = ((a_.b0 * x + a_.b1 * x1a_) + qa_) - a_.a1 * y1a_;
+        qa_ = a_.b2 * x1a_ - a_.a2 * y1a_;
+        x1a_ = x;
+        y1a_ = ya;
+        const double yb = ((b_.b0 * ya + b_.b1 * x1b_) + qb_) - b_.a1 * y1b_;
+        qb_ = b_.b2 * x1b_ - b_.a2 * y1b_;
+        x1b_ = ya;
+        y1b_ = yb;
+        const double dt = temperature - st_.t_ref;
+        double b = 0.0;
+        for (std::size_t c = st_.offset.size(); c-- > 0;) b = b * dt + st_.offset[c];
+        return (yb - b) * st_.inv_k0;
+    }
+
+private:
+    ChainStages st_;
+    Biquad a_, b_;
+    double x1a_ = 0, y1a_ = 0, qa_ = 0, x1b_ = 0, y1b_ = 0, qb_ = 0;
+};
+
 /// One fused pass: low-pass, temperature correction and the EKF `Ekf` on each sample in turn,
 /// chunk after chunk into `sink`.
 template <class Ekf, class Sink>
 void fused_chain(const ChainStages& stages, const EkfModel& model, std::span<const double> z,
                  std::span<const double> temperature, std::size_t chunk, Sink& sink) {
-    const ChainStages st = opaque(stages);
-    const Biquad A = st.sections[0], B = st.sections[1];
-    double x1a = 0, y1a = 0, qa = 0, x1b = 0, y1b = 0, qb = 0;
+    ChainFront front(stages);
     Ekf ekf(opaque(model));
     std::vector<double> out(chunk);
     for (std::size_t done = 0; done < z.size();) {
         const std::size_t count = std::min(chunk, z.size() - done);
-        for (std::size_t i = 0; i < count; ++i) {
-            const double x = z[done + i];
-            const double ya = ((A.b0 * x + A.b1 * x1a) + qa) - A.a1 * y1a;
-            qa = A.b2 * x1a - A.a2 * y1a;
-            x1a = x;
-            y1a = ya;
-            const double yb = ((B.b0 * ya + B.b1 * x1b) + qb) - B.a1 * y1b;
-            qb = B.b2 * x1b - B.a2 * y1b;
-            x1b = ya;
-            y1b = yb;
-            const double dt = temperature[done + i] - st.t_ref;
-            double b = 0.0;
-            for (std::size_t c = st.offset.size(); c-- > 0;) b = b * dt + st.offset[c];
-            out[i] = ekf.step((yb - b) * st.inv_k0);
-        }
+        for (std::size_t i = 0; i < count; ++i)
+            out[i] = ekf.step(front.step(z[done + i], temperature[done + i]));
         sink(std::span<const double>(out.data(), count));
         done += count;
     }
@@ -226,27 +238,12 @@ template <class Sink>
 void chain_into_library(const ChainStages& stages, estimation::PseudoModelFilter& filter,
                         std::span<const double> z, std::span<const double> temperature,
                         std::size_t chunk, Sink& sink) {
-    const ChainStages st = opaque(stages);
-    const Biquad A = st.sections[0], B = st.sections[1];
-    double x1a = 0, y1a = 0, qa = 0, x1b = 0, y1b = 0, qb = 0;
+    ChainFront front(stages);
     std::vector<double> corrected(chunk), out(chunk);
     for (std::size_t done = 0; done < z.size();) {
         const std::size_t count = std::min(chunk, z.size() - done);
-        for (std::size_t i = 0; i < count; ++i) {
-            const double x = z[done + i];
-            const double ya = ((A.b0 * x + A.b1 * x1a) + qa) - A.a1 * y1a;
-            qa = A.b2 * x1a - A.a2 * y1a;
-            x1a = x;
-            y1a = ya;
-            const double yb = ((B.b0 * ya + B.b1 * x1b) + qb) - B.a1 * y1b;
-            qb = B.b2 * x1b - B.a2 * y1b;
-            x1b = ya;
-            y1b = yb;
-            const double dt = temperature[done + i] - st.t_ref;
-            double b = 0.0;
-            for (std::size_t c = st.offset.size(); c-- > 0;) b = b * dt + st.offset[c];
-            corrected[i] = (yb - b) * st.inv_k0;
-        }
+        for (std::size_t i = 0; i < count; ++i)
+            corrected[i] = front.step(z[done + i], temperature[done + i]);
         estimation::PseudoModelOutputs o;
         o.signal = std::span(out).first(count);
         filter.run(std::span<const double>(corrected.data(), count), o);

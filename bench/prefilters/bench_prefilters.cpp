@@ -10,6 +10,7 @@
 //
 //   sensorflow_bench_prefilters [--samples N] [--repeat R] [--chunk C] [--no-python]
 #include "common/bench_harness.hpp"
+#include "common/designed_sections.hpp"
 #include "runtime/executor.hpp"
 #include "runtime/session.hpp"
 
@@ -35,19 +36,17 @@ namespace {
 
 using namespace sensorflow::bench;
 
-// scipy.signal.butter(4, 5.0, fs=100.0, output='sos') as designed by the block (checked below
-// against the block's own summary, so the hand loop runs the very same coefficients).
-struct Section {
-    double b0, b1, b2, a1, a2;
-};
+// The filter is scipy.signal.butter(4, 5.0, fs=100.0, output='sos'); the hand loops take its
+// sections from the block's own summary (designed_sections), so they run the very same
+// coefficients.
 
 /// The hand-written cascade: two biquads sample-major with their state in locals, the
 /// recurrence reassociated so that one multiply-subtract stays on the loop-carried path:
 /// y = ((b0 x + b1 x1) + q) - a1 y1, q' = b2 x1 - a2 y1.
-double hand_cascade(const std::vector<Section>& s, std::size_t total, std::size_t chunk,
+double hand_cascade(const std::vector<Biquad>& s, std::size_t total, std::size_t chunk,
                     std::vector<double>& in, std::vector<double>& out) {
     double x1a = 0, y1a = 0, qa = 0, x1b = 0, y1b = 0, qb = 0;
-    const Section A = s[0], B = s[1];
+    const Biquad A = s[0], B = s[1];
     double last = 0.0;
     for (std::size_t done = 0; done < total; done += chunk) {
         const std::size_t n = std::min(chunk, total - done);
@@ -73,10 +72,10 @@ double hand_cascade(const std::vector<Section>& s, std::size_t total, std::size_
 /// The same cascade on three channels interleaved in one array (x0 y0 z0 x1 ...), as one would
 /// write it by hand for a 3-axis sensor: the channel loop inside the sample loop, states in
 /// small arrays the compiler keeps in registers.
-double hand_cascade_3(const std::vector<Section>& s, std::size_t total, std::size_t chunk,
+double hand_cascade_3(const std::vector<Biquad>& s, std::size_t total, std::size_t chunk,
                       std::vector<double>& in, std::vector<double>& out) {
     double x1a[3] = {}, y1a[3] = {}, qa[3] = {}, x1b[3] = {}, y1b[3] = {}, qb[3] = {};
-    const Section A = s[0], B = s[1];
+    const Biquad A = s[0], B = s[1];
     double last = 0.0;
     for (std::size_t done = 0; done < total; done += chunk) {
         const std::size_t n = std::min(chunk, total - done);
@@ -199,22 +198,7 @@ int main(int argc, char** argv) {
     const fs::path filter_graph_3 = plan_of_3(true), base_graph_3 = plan_of_3(false);
 
     // The block's sections, read from its summary, so the hand loop uses identical coefficients.
-    std::vector<Section> sections;
-    {
-        rt::GraphRequest request;
-        request.graph = filter_graph;
-        request.options.dry_run = true;
-        request.options.output_dir = dir;
-        rt::Plan plan = rt::prepare_graph(request, registry);
-        for (const auto& b : plan.blocks)
-            if (b.name == "lp")
-                for (const std::string& line : b.block->summary()) {
-                    double c[6];
-                    if (std::sscanf(line.c_str(), "  section %*d: %lf %lf %lf %lf %lf %lf", &c[0],
-                                    &c[1], &c[2], &c[3], &c[4], &c[5]) == 6)
-                        sections.push_back({c[0], c[1], c[2], c[4], c[5]});
-                }
-    }
+    const std::vector<Biquad> sections = designed_sections(registry, filter_graph, "lp");
     if (sections.size() != 2) {
         std::fprintf(stderr, "expected 2 sections from the butterworth block, got %zu\n",
                      sections.size());

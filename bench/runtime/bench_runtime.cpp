@@ -106,40 +106,36 @@ void ref_fill(std::uint64_t n, std::size_t chunk, Sink& sink) {
     }
 }
 
-/// The 5 trivial blocks fused into one pass over the source's chunk. The source still fills
-/// its buffer (the barrier stops the compiler hoisting the whole chain out of the loop, which
-/// would leave a memset), so the reference is "source + one fused pass" per chunk.
-template <class Sink>
-void ref_chain(std::uint64_t n, std::size_t chunk, Sink& sink) {
+/// A chain of blocks on the constant source fused into one pass over the source's chunk: f(p, x)
+/// per sample. The source still fills its buffer (the barrier stops the compiler hoisting the
+/// whole chain out of the loop, which would leave a memset), so the reference is "source + one
+/// fused pass" per chunk.
+template <class Params, class F, class Sink>
+void ref_fused(std::uint64_t n, std::size_t chunk, F f, Sink& sink) {
     const double value = opaque(constant_value);
-    const ChainParams p = opaque(ChainParams{});
+    const Params p = opaque(Params{});
     double* xs = scratch(0, chunk);
     double* ys = scratch(1, chunk);
     for (std::uint64_t done = 0; done < n;) {
         const std::size_t m = static_cast<std::size_t>(std::min<std::uint64_t>(chunk, n - done));
         for (std::size_t i = 0; i < m; ++i) xs[i] = value;
         escape(xs);
-        for (std::size_t i = 0; i < m; ++i) ys[i] = chain5(p, xs[i]);
+        for (std::size_t i = 0; i < m; ++i) ys[i] = f(p, xs[i]);
         sink(std::span<const double>(ys, m));
         done += m;
     }
 }
 
-/// The 5 mixed blocks fused into one pass, as ref_chain.
+/// The 5 trivial blocks fused.
+template <class Sink>
+void ref_chain(std::uint64_t n, std::size_t chunk, Sink& sink) {
+    ref_fused<ChainParams>(n, chunk, chain5, sink);
+}
+
+/// The 5 mixed blocks fused.
 template <class Sink>
 void ref_mixed(std::uint64_t n, std::size_t chunk, Sink& sink) {
-    const double value = opaque(constant_value);
-    const MixedParams p = opaque(MixedParams{});
-    double* xs = scratch(0, chunk);
-    double* ys = scratch(1, chunk);
-    for (std::uint64_t done = 0; done < n;) {
-        const std::size_t m = static_cast<std::size_t>(std::min<std::uint64_t>(chunk, n - done));
-        for (std::size_t i = 0; i < m; ++i) xs[i] = value;
-        escape(xs);
-        for (std::size_t i = 0; i < m; ++i) ys[i] = mixed5(p, xs[i]);
-        sink(std::span<const double>(ys, m));
-        done += m;
-    }
+    ref_fused<MixedParams>(n, chunk, mixed5, sink);
 }
 
 /// The 5 trivial blocks as 5 separate hand-written passes, one buffer per stream, as a

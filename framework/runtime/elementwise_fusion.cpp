@@ -3,7 +3,9 @@
 #include <sensorflow/missing.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cstring>
+#include <utility>
 
 namespace sensorflow::runtime {
 
@@ -210,39 +212,25 @@ bool run_affine(std::span<const FusedOperation> operations, const double* head, 
     return missing;
 }
 
+using AffineKernel = bool (*)(std::span<const FusedOperation>, const double*, double*, std::size_t);
+template <bool TailScale, std::size_t... K>
+constexpr std::array<AffineKernel, sizeof...(K)> affine_kernels(std::index_sequence<K...>) {
+    return {&run_affine<K + 1, TailScale>...};
+}
+constexpr std::size_t max_affine_steps = 6; // longer chains are dispatched step by step
+constexpr auto affine_plain = affine_kernels<false>(std::make_index_sequence<max_affine_steps>{});
+constexpr auto affine_tail_scale =
+    affine_kernels<true>(std::make_index_sequence<max_affine_steps>{});
+
 } // namespace
 
 bool run_fused(std::span<const FusedOperation> operations, const double* head,
                std::span<const double* const> operands, double* out, std::size_t count) {
-    if (std::all_of(operations.begin(), operations.end(), is_affine_class) &&
-        operations.size() <= 6) {
-        const bool tail_scale = operations.back().step.kind == Kind::scale;
-        switch (operations.size() * 2 + tail_scale) {
-        case 2:
-            return run_affine<1, false>(operations, head, out, count);
-        case 3:
-            return run_affine<1, true>(operations, head, out, count);
-        case 4:
-            return run_affine<2, false>(operations, head, out, count);
-        case 5:
-            return run_affine<2, true>(operations, head, out, count);
-        case 6:
-            return run_affine<3, false>(operations, head, out, count);
-        case 7:
-            return run_affine<3, true>(operations, head, out, count);
-        case 8:
-            return run_affine<4, false>(operations, head, out, count);
-        case 9:
-            return run_affine<4, true>(operations, head, out, count);
-        case 10:
-            return run_affine<5, false>(operations, head, out, count);
-        case 11:
-            return run_affine<5, true>(operations, head, out, count);
-        case 12:
-            return run_affine<6, false>(operations, head, out, count);
-        default:
-            return run_affine<6, true>(operations, head, out, count);
-        }
+    if (operations.size() <= max_affine_steps &&
+        std::all_of(operations.begin(), operations.end(), is_affine_class)) {
+        const auto& kernels =
+            operations.back().step.kind == Kind::scale ? affine_tail_scale : affine_plain;
+        return kernels[operations.size() - 1](operations, head, out, count);
     }
     std::vector<std::uint64_t> clamped(operations.size(), 0);
     PairMask nan{0, 0};
