@@ -147,20 +147,12 @@ template <class F>
     }
 }
 
-// Lanes where a or b is NaN: one instruction for two pairs on x86 (cmpunordpd), off the
-// additions' pipes that the steps keep busy.
-[[gnu::always_inline]] inline PairMask unordered(Pair a, Pair b) {
-#if defined(__SSE2__)
-    return reinterpret_cast<PairMask>(__builtin_ia32_cmpunordpd(a, b));
-#else
-    return (a != a) | (b != b);
-#endif
-}
-
-// Lanes where a sample of the batch is NaN.
+// Lanes where a sample of the batch may be NaN: the batch's sum is NaN when one sample is (and,
+// rarely, when it holds both infinities; the caller then scans the chunk and finds none). Its
+// additions go to the adder pipes, which the steps leave half idle.
 [[gnu::always_inline]] inline PairMask missing_lanes(const Batch& v) {
-    return (unordered(v.p0, v.p1) | unordered(v.p2, v.p3)) |
-           (unordered(v.p4, v.p5) | unordered(v.p6, v.p7));
+    const Pair sum = ((v.p0 + v.p1) + (v.p2 + v.p3)) + ((v.p4 + v.p5) + (v.p6 + v.p7));
+    return sum != sum;
 }
 
 bool is_affine_class(const FusedOperation& op) {
@@ -172,6 +164,32 @@ bool is_affine_class(const FusedOperation& op) {
 // the number of steps known to the compiler: no dispatch, the samples interleaved as a
 // hand-written loop has them. Every step is v = m v + s, with m = 1 for a shift and s = -0 for a
 // scale: x * 1 and x + (-0) are x exactly, for every x (+0 + -0 is +0, -0 + -0 is -0).
+// The pass over a chunk: batches of 16 samples loaded, stepped through by on_batch(batch, i) in
+// registers, stored and checked for NaN, then the remaining samples by on_sample(v, i). True
+// when an output is missing.
+template <class OnBatch, class OnSample>
+[[gnu::always_inline]] inline bool pass(const double* head, double* out, std::size_t count,
+                                        OnBatch&& on_batch, OnSample&& on_sample) {
+    PairMask nan{0, 0};
+    std::size_t i = 0;
+    for (; i + batch <= count; i += batch) {
+        Batch v{};
+        each(v, [&](Pair, std::size_t j) { return load(head + i + j); });
+        on_batch(v, i);
+        each(v, [&](Pair x, std::size_t j) {
+            store(out + i + j, x);
+            return x;
+        });
+        nan |= missing_lanes(v);
+    }
+    bool missing = (nan[0] | nan[1]) != 0;
+    for (; i < count; ++i) {
+        out[i] = on_sample(head[i], i);
+        missing = missing || is_missing(out[i]);
+    }
+    return missing;
+}
+
 // TailScale: the last step is a scale (a gain ending the chain), whose -0 is not added.
 template <std::size_t K, bool TailScale>
 bool run_affine(std::span<const FusedOperation> operations, const double* head, double* out,
@@ -182,34 +200,23 @@ bool run_affine(std::span<const FusedOperation> operations, const double* head, 
         m[k] = splat(st.kind == Kind::shift ? 1.0 : st.a);
         s[k] = splat(st.kind == Kind::scale ? -0.0 : st.kind == Kind::shift ? st.a : st.b);
     }
-    PairMask nan{0, 0};
-    std::size_t i = 0;
-    for (; i + batch <= count; i += batch) {
-        Batch v{};
-        each(v, [&](Pair, std::size_t j) { return load(head + i + j); });
-        for (std::size_t k = 0; k < K; ++k) {
-            each(v, [&](Pair x, std::size_t) { return m[k] * x; });
-            if (TailScale && k + 1 == K) break;
-            each(v, [&](Pair x, std::size_t) { return x + s[k]; });
-        }
-        each(v, [&](Pair x, std::size_t j) {
-            store(out + i + j, x);
-            return x;
+    return pass(
+        head, out, count,
+        [&](Batch& v, std::size_t) {
+            for (std::size_t k = 0; k < K; ++k) {
+                each(v, [&](Pair x, std::size_t) { return m[k] * x; });
+                if (TailScale && k + 1 == K) break;
+                each(v, [&](Pair x, std::size_t) { return x + s[k]; });
+            }
+        },
+        [&](double v, std::size_t) {
+            for (std::size_t k = 0; k < K; ++k) {
+                v = m[k][0] * v;
+                if (TailScale && k + 1 == K) break;
+                v = v + s[k][0];
+            }
+            return v;
         });
-        nan |= missing_lanes(v);
-    }
-    bool missing = (nan[0] | nan[1]) != 0;
-    for (; i < count; ++i) {
-        double v = head[i];
-        for (std::size_t k = 0; k < K; ++k) {
-            v = m[k][0] * v;
-            if (TailScale && k + 1 == K) break;
-            v = v + s[k][0];
-        }
-        out[i] = v;
-        missing = missing || is_missing(v);
-    }
-    return missing;
 }
 
 using AffineKernel = bool (*)(std::span<const FusedOperation>, const double*, double*, std::size_t);
@@ -233,32 +240,22 @@ bool run_fused(std::span<const FusedOperation> operations, const double* head,
         return kernels[operations.size() - 1](operations, head, out, count);
     }
     std::vector<std::uint64_t> clamped(operations.size(), 0);
-    PairMask nan{0, 0};
-    std::size_t i = 0;
-    for (; i + batch <= count; i += batch) {
-        Batch v{};
-        each(v, [&](Pair, std::size_t j) { return load(head + i + j); });
-        for (std::size_t k = 0; k < operations.size(); ++k) {
-            const FusedOperation& op = operations[k];
-            const double* operand = is_binary_input(op) ? operands[op.operand] + i : nullptr;
-            apply_batch(op, v, operand, clamped[k]);
-        }
-        each(v, [&](Pair x, std::size_t j) {
-            store(out + i + j, x);
-            return x;
+    const bool missing = pass(
+        head, out, count,
+        [&](Batch& v, std::size_t i) {
+            for (std::size_t k = 0; k < operations.size(); ++k) {
+                const FusedOperation& op = operations[k];
+                const double* operand = is_binary_input(op) ? operands[op.operand] + i : nullptr;
+                apply_batch(op, v, operand, clamped[k]);
+            }
+        },
+        [&](double v, std::size_t i) {
+            for (std::size_t k = 0; k < operations.size(); ++k) {
+                const FusedOperation& op = operations[k];
+                v = apply(op, v, is_binary_input(op) ? operands[op.operand][i] : 0.0, clamped[k]);
+            }
+            return v;
         });
-        nan |= missing_lanes(v);
-    }
-    bool missing = (nan[0] | nan[1]) != 0;
-    for (; i < count; ++i) {
-        double v = head[i];
-        for (std::size_t k = 0; k < operations.size(); ++k) {
-            const FusedOperation& op = operations[k];
-            v = apply(op, v, is_binary_input(op) ? operands[op.operand][i] : 0.0, clamped[k]);
-        }
-        out[i] = v;
-        missing = missing || is_missing(v);
-    }
     for (std::size_t k = 0; k < operations.size(); ++k)
         if (operations[k].step.clamped) *operations[k].step.clamped += clamped[k];
     return missing;
