@@ -565,6 +565,12 @@ private:
                 head_buffer.gaps.scan_valid(head.time, read_pos_[chain.head_edge]);
         }
         if (out.timed) std::copy_n(time.data(), count, out.time.data() + out.size);
+        bool inner_open = false;
+        for (std::size_t buf : run.inner) inner_open = inner_open || buffers_[buf].gaps.open();
+        // Every step maps NaN to NaN: with no missing sample at the end of the chain, none of
+        // its inner streams had one. They are counted first, as the blocks run apart would be,
+        // so that a strict run names the first stream with a missing sample.
+        if (missing || inner_open) track_inner_streams(run, head, n.consumed_total, count);
         if (missing)
             track_missing(out, count);
         else
@@ -572,11 +578,6 @@ private:
                                     ? std::span<const double>(out.time.data() + out.size, count)
                                     : std::span<const double>(),
                                 out.end_position());
-        bool inner_open = false;
-        for (std::size_t buf : run.inner) inner_open = inner_open || buffers_[buf].gaps.open();
-        // Every step maps NaN to NaN: with no missing sample at the end of the chain, none of
-        // its inner streams had one.
-        if (missing || inner_open) track_inner_streams(run, head, n.consumed_total, count);
         out.size += count;
         n.produced_total[0] += count;
         read_pos_[chain.head_edge] += count;

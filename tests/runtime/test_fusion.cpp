@@ -175,3 +175,28 @@ TEST_CASE("a strict run stops at the first missing sample of a fused chain's inp
         CHECK_FALSE(std::filesystem::exists(dir / "out.csv"));
     }
 }
+
+TEST_CASE("a strict run names the first stream of a fused chain that has a missing sample") {
+    // 0 x inf is NaN: the chain's first inner stream gets the first missing sample.
+    const auto dir = temp_folder();
+    std::string text = "x\n";
+    for (int i = 0; i < 50; ++i) text += i == 5 ? "inf\n" : std::to_string(0.1 * i) + "\n";
+    write_file(dir / "data.csv", text);
+    write_file(dir / "graph.toml",
+               "[graph]\nconnections = [\"src.x -> g -> o -> g2 -> out.v\"]\n"
+               "[blocks.src]\ntype = \"csv_source\"\npath = \"data.csv\"\ncolumns = [\"x\"]\n"
+               "sample_rate_hz = 10.0\n[blocks.g]\ntype = \"gain\"\nk = 0.0\n"
+               "[blocks.o]\ntype = \"offset\"\nc = 1.0\n[blocks.g2]\ntype = \"gain\"\nk = 2.0\n"
+               "[blocks.out]\ntype = \"csv_sink\"\npath = \"out.csv\"\ncolumns = [\"v\"]\n");
+    for (bool fuse : {true, false}) {
+        CAPTURE(fuse);
+        runtime::GraphRequest request;
+        request.graph = dir / "graph.toml";
+        request.options.output_dir = dir;
+        request.options.strict_missing = true;
+        request.options.fuse = fuse;
+        const GraphOutcome o = run_graph_request(request);
+        INFO(o.error);
+        CHECK(o.error.find("'g.out' has a missing (NaN) sample at sample 5") != std::string::npos);
+    }
+}
