@@ -55,6 +55,7 @@ public:
         ctx.out_time_.assign(outputs, {});
         ctx.out_position_.assign(outputs, 0);
         ctx.produced_.assign(outputs, 0);
+        ctx.no_missing_.assign(outputs, false);
     }
     static void set_input(ProcessContext& ctx, std::size_t port, std::span<const double> data,
                           std::span<const double> time, std::uint64_t position, bool ended) {
@@ -71,6 +72,7 @@ public:
         ctx.out_time_[port] = time;
         ctx.out_position_[port] = position;
         ctx.produced_[port] = default_produced;
+        ctx.no_missing_[port] = false;
     }
     static std::span<const double> in_channel(const ProcessContext& ctx, std::size_t channel) {
         return ctx.in_[channel];
@@ -86,6 +88,9 @@ public:
     static bool stream_finished(const ProcessContext& ctx) { return ctx.stream_finished_; }
     static std::size_t produced(const ProcessContext& ctx, std::size_t port) {
         return ctx.produced_[port];
+    }
+    static bool no_missing(const ProcessContext& ctx, std::size_t channel) {
+        return ctx.no_missing_[channel];
     }
     static std::size_t consumed(const ProcessContext& ctx, std::size_t port) {
         return ctx.consumed_[port];

@@ -340,7 +340,21 @@ private:
             if (buf.timed && first != p)
                 std::copy_n(ContextAccess::out_channel_time(n.ctx, first).data(), count,
                             buf.time.data() + buf.size);
-            if (!buf.counted_by_reader) track_missing(buf, count);
+            if (buf.counted_by_reader) {
+                // its reader counts it
+            } else if (ContextAccess::no_missing(n.ctx, p)) {
+                if constexpr (check_unwritten_outputs)
+                    if (any_missing(std::span<const double>(buf.data.data() + buf.size, count)))
+                        throw Error("output '" + n.planned->output_ports[p].name +
+                                    "' has a missing sample though the block said it had none "
+                                    "(plugin error)");
+                buf.gaps.scan_valid(buf.timed
+                                        ? std::span<const double>(buf.time.data() + buf.size, count)
+                                        : std::span<const double>(),
+                                    buf.end_position());
+            } else {
+                track_missing(buf, count);
+            }
             buf.size += count;
             n.produced_total[p] += count;
         }

@@ -149,8 +149,11 @@ public:
         }
         dsp::SosFilter::process_together(together_, together_in_, together_out_);
         for (std::size_t i = 0; i < together_.size(); ++i) {
-            if (!is_missing(together_out_[i].back())) continue;
             const auto c = static_cast<std::size_t>(together_[i] - filters_.data());
+            if (!is_missing(together_out_[i].back())) {
+                ctx.output_has_no_missing(0, c); // the recursion would have kept a NaN
+                continue;
+            }
             filters_[c] = saved_[c];
             in_pieces(c);
         }

@@ -383,3 +383,32 @@ type = "null"
                                       "\"zzzzzzzzzzzzz\"\n[blocks.b]\ntype = \"null\"\n");
     CHECK(unknown.format().find("hint: (see `sensorflow blocks`)") != std::string::npos);
 }
+
+TEST_CASE("a block that says its output has no missing sample is believed, and checked in debug "
+          "builds") {
+    const auto dir = temp_folder();
+    write_file(dir / "data.csv", "x\n1\n2\n\n4\n");
+    const std::string graph = R"([graph]
+connections = ["s -> c -> n"]
+[blocks.s]
+type = "csv_source"
+path = "data.csv"
+columns = ["x"]
+sample_rate_hz = 1.0
+[blocks.c]
+type = "no_missing_claim"
+[blocks.n]
+type = "null"
+)";
+    const auto o = run_graph(graph, {}, 0, false, dir);
+#ifndef NDEBUG
+    CHECK(o.error.find("block 'c' (no_missing_claim): output 'out' has a missing sample though "
+                       "the block said it had none (plugin error)") != std::string::npos);
+#else
+    // Release builds take the block's word: only the source's stream reports the gap.
+    REQUIRE(o.error.empty());
+    std::size_t reports = 0;
+    for (const auto& m : o.result.missing) reports += m.block == "n" ? 1 : 0;
+    CHECK(reports == 0);
+#endif
+}

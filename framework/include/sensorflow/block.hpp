@@ -164,6 +164,13 @@ public:
     }
     /// Sources and whole-record blocks: nothing more will be produced after this call.
     void finish_stream() { stream_finished_ = true; }
+    /// What this call produces on out(port, channel) has no missing (NaN) sample, which the
+    /// block knows without looking (a recursive filter whose last output is valid): the runtime
+    /// then skips its own check of those samples. Debug and sanitizer builds check the claim and
+    /// stop the run naming the block if it is wrong.
+    void output_has_no_missing(std::size_t port, std::size_t channel = 0) {
+        no_missing_[out_first_[port] + channel] = true;
+    }
 
 private:
     friend class runtime::ContextAccess;
@@ -173,6 +180,7 @@ private:
     std::vector<std::uint64_t> in_position_, out_position_;
     std::vector<std::span<double>> out_, out_time_;
     std::vector<std::size_t> produced_, consumed_;
+    std::vector<bool> no_missing_;
     std::vector<std::size_t> in_first_, out_first_;
     std::vector<bool> in_ended_;
     bool end_of_input_ = false;

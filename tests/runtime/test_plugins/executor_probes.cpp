@@ -2,6 +2,7 @@
 // emitted only after the end of input, and independent inputs.
 #include <sensorflow/sdk.hpp>
 
+#include <algorithm>
 #include <vector>
 
 namespace {
@@ -153,9 +154,26 @@ public:
     }
 };
 
+/// Passes its input on and claims it has no missing sample: debug builds must catch the lie.
+class NoMissingClaim final : public Block {
+public:
+    static BlockSpec spec() {
+        return BlockSpec("no_missing_claim", "says its output has no missing sample")
+            .on_missing(MissingPolicy::propagate, "passes missing samples on")
+            .input("in", "x")
+            .output("out", "x");
+    }
+    void start(StartContext&) override {}
+    void process(ProcessContext& ctx) override {
+        std::copy(ctx.in(0).begin(), ctx.in(0).end(), ctx.out(0).begin());
+        ctx.output_has_no_missing(0);
+    }
+};
+
 } // namespace
 
 SENSORFLOW_PLUGIN("executor_probes", sensorflow::block<CelsiusSink>(),
                   sensorflow::block<KeepEvery>(), sensorflow::block<Repeat>(),
                   sensorflow::block<Reverse>(), sensorflow::block<Zip>(),
-                  sensorflow::block<Stuck>(), sensorflow::block<HalfWriter>())
+                  sensorflow::block<Stuck>(), sensorflow::block<HalfWriter>(),
+                  sensorflow::block<NoMissingClaim>())
