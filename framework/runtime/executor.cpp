@@ -72,8 +72,9 @@ struct PortBuffer {
     std::vector<std::size_t> readers; // edge indices
     std::size_t block = 0, port = 0;  // who writes it
     GapTracker gaps{StreamInfo{}};
-    /// Its only reader, a fused chain, counts its missing samples as it reads them (in the
-    /// registers it loads them into), instead of a pass over each chunk here.
+    /// Its only reader, a fused chain, counts its missing samples (it scans a chunk only when
+    /// its own output has one: a missing input sample makes a missing output), instead of a
+    /// pass over each chunk here.
     bool counted_by_reader = false;
 
     std::uint64_t end_position() const { return base + size; }

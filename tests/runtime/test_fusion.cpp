@@ -107,6 +107,16 @@ std::string missing_text(const runtime::RunResult& r) {
     return text;
 }
 
+// graph.toml in `dir`, strict about missing samples.
+GraphOutcome strict_run(const std::filesystem::path& dir, bool fuse) {
+    runtime::GraphRequest request;
+    request.graph = dir / "graph.toml";
+    request.options.output_dir = dir;
+    request.options.strict_missing = true;
+    request.options.fuse = fuse;
+    return run_graph_request(request);
+}
+
 } // namespace
 
 TEST_CASE("a fused chain gives the blocks' results bit for bit, at any chunk size") {
@@ -164,12 +174,7 @@ TEST_CASE("a strict run stops at the first missing sample of a fused chain's inp
     const auto dir = fusion_recording();
     write_file(dir / "graph.toml", affine_chain);
     for (bool fuse : {true, false}) {
-        runtime::GraphRequest request;
-        request.graph = dir / "graph.toml";
-        request.options.output_dir = dir;
-        request.options.strict_missing = true;
-        request.options.fuse = fuse;
-        const GraphOutcome o = run_graph_request(request);
+        const GraphOutcome o = strict_run(dir, fuse);
         INFO(o.error);
         CHECK(o.error.find("'src.x' has a missing (NaN) sample at sample 6") != std::string::npos);
         CHECK_FALSE(std::filesystem::exists(dir / "out.csv"));
@@ -190,12 +195,7 @@ TEST_CASE("a strict run names the first stream of a fused chain that has a missi
                "[blocks.out]\ntype = \"csv_sink\"\npath = \"out.csv\"\ncolumns = [\"v\"]\n");
     for (bool fuse : {true, false}) {
         CAPTURE(fuse);
-        runtime::GraphRequest request;
-        request.graph = dir / "graph.toml";
-        request.options.output_dir = dir;
-        request.options.strict_missing = true;
-        request.options.fuse = fuse;
-        const GraphOutcome o = run_graph_request(request);
+        const GraphOutcome o = strict_run(dir, fuse);
         INFO(o.error);
         CHECK(o.error.find("'g.out' has a missing (NaN) sample at sample 5") != std::string::npos);
     }
