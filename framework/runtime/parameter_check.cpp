@@ -35,6 +35,8 @@ std::string kind_hint(ParamType type) {
         return "write a list of numbers, e.g. [1.0, 2.0]";
     case ParamType::string_list:
         return "write a list of strings, e.g. [\"a\", \"b\"]";
+    case ParamType::input_path_list:
+        return "write a list of file names, e.g. [\"a.csv\", \"b.csv\"]";
     case ParamType::real_matrix:
         return "write rows of numbers, e.g. [[1, 0], [0, 1]]";
     case ParamType::table:
@@ -81,6 +83,13 @@ std::string type_problem(const ParamSpec& spec, const Value& v) {
             return "";
         }
         return "must be a list of strings";
+    case ParamType::input_path_list:
+        if (v.is_array() && !v.as_array().empty()) {
+            for (const Value& x : v.as_array())
+                if (!x.is_string()) return "must be a list of file names";
+            return "";
+        }
+        return "must be a non-empty list of file names";
     case ParamType::real_matrix:
         if (v.is_array() && !v.as_array().empty()) {
             std::size_t width = 0;
@@ -124,6 +133,40 @@ void check_limits(const ParamSpec& spec, const Value& v, const std::string& bloc
         check(v);
 }
 
+// A file parameter's value (or one file of a list) made a path from the graph's folder (inputs,
+// checked to exist) or inside the output folder (outputs).
+Value resolve_path(const ParamSpec& spec, const BlockEntry& entry, const ParamEntry& given,
+                   const Value& value, const PathBases& bases, Diagnostics& out) {
+    fs::path path = value.as_string();
+    if (path.is_relative()) {
+        if (spec.type == ParamType::output_path)
+            path = bases.output_dir / path;
+        else
+            path = (given.relative_to.empty() ? bases.graph_dir : given.relative_to) / path;
+    }
+    path = path.lexically_normal();
+    if (spec.type == ParamType::output_path && !bases.outputs_anywhere &&
+        !inside(path, bases.output_dir))
+        out.error(value.where(),
+                  entry.name + "." + spec.name + " = '" + value.as_string() +
+                      "' would be written outside the output folder '" + bases.output_dir.string() +
+                      "'",
+                  "give a path relative to --out, or run with --allow-outside-out");
+    // A per-channel path is checked once its channel is known (plan.cpp).
+    if (spec.type != ParamType::output_path &&
+        path.string().find(channel_placeholder) == std::string::npos) {
+        std::error_code ec;
+        if (!fs::exists(path, ec))
+            out.error(value.where(), "input file '" + path.string() + "' not found",
+                      given.from_command_line
+                          ? "paths given with --set are relative to the current folder"
+                          : "paths in a graph file are relative to the graph file's folder");
+        else if (fs::is_directory(path, ec))
+            out.error(value.where(), "input '" + path.string() + "' is a folder, not a file");
+    }
+    return Value(path.string(), value.where());
+}
+
 } // namespace
 
 std::optional<ResolvedParameters> check_parameters(const BlockEntry& entry, const BlockSpec& spec,
@@ -165,37 +208,13 @@ std::optional<ResolvedParameters> check_parameters(const BlockEntry& entry, cons
             }
         }
         Value value = given.value;
-        if (p->type == ParamType::input_path || p->type == ParamType::output_path) {
-            fs::path path = value.as_string();
-            if (path.is_relative()) {
-                if (p->type == ParamType::output_path)
-                    path = bases.output_dir / path;
-                else
-                    path = (given.relative_to.empty() ? bases.graph_dir : given.relative_to) / path;
-            }
-            path = path.lexically_normal();
-            if (p->type == ParamType::output_path && !bases.outputs_anywhere &&
-                !inside(path, bases.output_dir))
-                out.error(value.where(),
-                          entry.name + "." + p->name + " = '" + value.as_string() +
-                              "' would be written outside the output folder '" +
-                              bases.output_dir.string() + "'",
-                          "give a path relative to --out, or run with --allow-outside-out");
-            // A per-channel path is checked once its channel is known (plan.cpp).
-            if (p->type == ParamType::input_path &&
-                path.string().find(channel_placeholder) == std::string::npos) {
-                std::error_code ec;
-                if (!fs::exists(path, ec))
-                    out.error(
-                        value.where(), "input file '" + path.string() + "' not found",
-                        given.from_command_line
-                            ? "paths given with --set are relative to the current folder"
-                            : "paths in a graph file are relative to the graph file's folder");
-                else if (fs::is_directory(path, ec))
-                    out.error(value.where(),
-                              "input '" + path.string() + "' is a folder, not a file");
-            }
-            value = Value(path.string(), value.where());
+        if (p->type == ParamType::input_path || p->type == ParamType::output_path)
+            value = resolve_path(*p, entry, given, value, bases, out);
+        if (p->type == ParamType::input_path_list) {
+            Value::Array files;
+            for (const Value& file : value.as_array())
+                files.push_back(resolve_path(*p, entry, given, file, bases, out));
+            value = Value(std::move(files), value.where());
         }
         bool duplicate = false;
         for (auto& [k, v] : values)

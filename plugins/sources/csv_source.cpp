@@ -27,7 +27,11 @@ BlockSpec CsvSource::spec() {
                "mark is skipped.")
         .outputs_named_by("columns", "the column's values")
         .output_groups_named_by("streams")
-        .param(ParamSpec::input_file("path", "the CSV file").require())
+        .param(ParamSpec::input_file("path", "the CSV file"))
+        .param(ParamSpec::input_files(
+            "paths", "instead of path: files with the same columns read one after the other as "
+                     "one recording, each after a missing sample (a time column's times go on "
+                     "from the previous file's, shifted like a clock reset under split)"))
         .param(ParamSpec::any("columns",
                               "columns to read as one-channel streams: names from the header, "
                               "or numbers from 1"))
@@ -74,7 +78,15 @@ BlockSpec CsvSource::spec() {
 
 void CsvSource::start(StartContext& ctx) {
     const Parameters& p = ctx.params();
-    path_ = p.string("path");
+    if (p.has("path") == p.has("paths"))
+        throw ConfigError(std::string("csv_source reads ") +
+                              (p.has("path") ? "path or paths, not both" : "no file"),
+                          p.has("path") ? p.where("paths") : p.block_location(),
+                          "give path = \"recording.csv\", or paths = [\"a.csv\", \"b.csv\"]");
+    if (p.has("path"))
+        paths_.push_back(p.string("path"));
+    else
+        for (const std::string& file : p.strings("paths")) paths_.push_back(file);
     // Independent problems are reported together (ctx.problem), before the file is opened.
     auto column_name = [&](const Value& c) -> std::optional<std::string> {
         if (c.is_string()) return c.as_string();
@@ -175,13 +187,19 @@ void CsvSource::start(StartContext& ctx) {
 
     // Open now (also in a dry run: reading is harmless) so that a missing column is reported
     // before anything runs, at the `columns` parameter.
-    try {
-        open();
-    } catch (const ConfigError& e) {
-        throw ConfigError(e.what(), p.where("columns"));
-    } catch (const DataError& e) {
-        throw ConfigError(e.what(), p.where("path"));
+    // Every file's header is read now, so that a column missing from the last file stops the
+    // run before it starts.
+    const std::string path_key = p.has("path") ? "path" : "paths";
+    for (file_ = paths_.size(); file_-- > 0;) {
+        try {
+            open();
+        } catch (const ConfigError& e) {
+            throw ConfigError(e.what(), paths_.size() > 1 ? p.where(path_key) : p.where("columns"));
+        } catch (const DataError& e) {
+            throw ConfigError(e.what(), p.where(path_key));
+        }
     }
+    file_ = 0;
 
     double rate = p.has("sample_rate_hz") ? p.real("sample_rate_hz") : 0.0;
     double start_time = 0.0;
@@ -197,7 +215,7 @@ void CsvSource::start(StartContext& ctx) {
         try {
             preread_ = reader_->read(probe_rows, targets_, &lines_);
         } catch (const DataError& e) {
-            throw ConfigError(e.what(), p.where("path"));
+            throw ConfigError(e.what(), p.where(path_key));
         }
         preread_short_ = preread_ < probe_rows;
         const double* t = scratch_.data() + (columns_.size() - 1) * scratch_chunk_;
@@ -207,8 +225,9 @@ void CsvSource::start(StartContext& ctx) {
         for (std::size_t i = 1; i < n; ++i)
             if (t[i] > t[i - 1]) steps.push_back((t[i] - t[i - 1]) * time_scale_);
         if (steps.empty() && rate == 0.0)
-            throw ConfigError(path_.string() + ": cannot tell a sample rate from the time column "
-                                               "(fewer than two increasing times)",
+            throw ConfigError(paths_[0].string() +
+                                  ": cannot tell a sample rate from the time column "
+                                  "(fewer than two increasing times)",
                               p.where("time_column"), "give sample_rate_hz");
         std::nth_element(steps.begin(),
                          steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2),
@@ -232,7 +251,7 @@ void CsvSource::start(StartContext& ctx) {
         }
     }
     if (has_time_) {
-        faults_.emplace(time_policy, 1.0 / rate, path_.string(), columns_.back());
+        faults_.emplace(time_policy, 1.0 / rate, paths_[0].string(), columns_.back());
         held_values_.assign(columns_.size() - 1, 0.0);
     }
 }
@@ -262,16 +281,39 @@ std::vector<std::string> CsvSource::channel_names(const std::vector<std::string>
 }
 
 void CsvSource::open() {
-    reader_ = std::make_unique<CsvReader>(path_, format_, columns_);
+    reader_ = std::make_unique<CsvReader>(paths_[file_], format_, columns_);
+}
+
+bool CsvSource::open_next_file() {
+    if (file_ + 1 >= paths_.size()) return false;
+    ++file_;
+    open();
+    return true;
 }
 
 void CsvSource::process(ProcessContext& ctx) {
     if (has_time_) return process_timed(ctx);
     const std::size_t room = ctx.out(0).size();
-    for (std::size_t c = 0; c < columns_.size(); ++c) targets_[c] = out(ctx, c).data();
-    const std::size_t rows = reader_->read(room, targets_);
-    ctx.produce_all(rows);
-    if (rows < room) ctx.finish_stream(); // read() stops short only at the end of the file
+    std::size_t n = 0;
+    while (n < room) {
+        if (seam_pending_) {
+            for (std::size_t c = 0; c < columns_.size(); ++c) out(ctx, c)[n] = missing_sample;
+            ++n;
+            seam_pending_ = false;
+            continue;
+        }
+        for (std::size_t c = 0; c < columns_.size(); ++c) targets_[c] = out(ctx, c).data() + n;
+        n += reader_->read(room - n, targets_);
+        if (n == room) break;
+        // read() stops short only at the end of a file
+        if (!open_next_file()) {
+            ctx.produce_all(n);
+            ctx.finish_stream();
+            return;
+        }
+        seam_pending_ = true;
+    }
+    ctx.produce_all(n);
 }
 
 // Rows are read into scratch columns and go out as the time-fault filter accepts them; a call
@@ -317,9 +359,10 @@ void CsvSource::process_timed(ProcessContext& ctx) {
     };
     while (n < room && !at_end_) {
         std::size_t raw = 0;
+        bool file_ended = false;
         if (preread_ > 0 || preread_short_) { // the rows start() read, first
             raw = preread_;
-            at_end_ = preread_short_;
+            file_ended = preread_short_;
             preread_ = 0;
             preread_short_ = false;
         } else {
@@ -327,7 +370,7 @@ void CsvSource::process_timed(ProcessContext& ctx) {
             for (std::size_t c = 0; c < columns_.size(); ++c)
                 targets_[c] = scratch_.data() + c * chunk;
             raw = reader_->read(want, targets_, &lines_);
-            if (raw < want) at_end_ = true;
+            file_ended = raw < want;
         }
         batch_first = next_row_;
         for (std::size_t r = 0; r < raw;) {
@@ -357,13 +400,20 @@ void CsvSource::process_timed(ProcessContext& ctx) {
                 for (std::size_t c = 0; c < outputs; ++c) held_values_[c] = scratch_[c * chunk + r];
             ++r;
         }
-        if (at_end_) faults_->finish(accept);
+        if (file_ended) {
+            faults_->finish(accept);
+            if (open_next_file())
+                faults_->next_file(paths_[file_].string());
+            else
+                at_end_ = true;
+        }
     }
     ctx.produce_all(n);
     if (at_end_ && queue_.empty()) ctx.finish_stream();
 }
 
 void CsvSource::finish(FinishContext& ctx) {
+    if (paths_.size() > 1) ctx.report("files", static_cast<double>(paths_.size()));
     if (faults_) {
         const TimeFaultCounts& c = faults_->counts();
         if (c.total() > 0) {

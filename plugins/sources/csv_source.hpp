@@ -1,6 +1,8 @@
 // `csv_source`: columns of a delimited text file as streams, read in bounded memory.
 // With a time column the streams are irregular and carry each row's timestamp; without one
-// they are uniform at sample_rate_hz.
+// they are uniform at sample_rate_hz. Several files (`paths`) are one recording read in turn,
+// each after a missing sample that marks the seam (so windows, filters and gaps restart there);
+// a calibration fitted on several recordings at once reads them this way.
 #pragma once
 
 #include "csv_reader.hpp"
@@ -24,12 +26,15 @@ public:
 
 private:
     void open();
+    bool open_next_file();
     std::span<double> out(ProcessContext& ctx, std::size_t column) const {
         return ctx.out(channel_of_[column].first, channel_of_[column].second);
     }
     void process_timed(ProcessContext& ctx);
 
-    std::filesystem::path path_;
+    std::vector<std::filesystem::path> paths_;
+    std::size_t file_ = 0;      // of paths_, the one being read
+    bool seam_pending_ = false; // without a time column: the seam's missing sample is still due
     CsvFormat format_;
     std::vector<std::string> columns_;                            // the time column last
     std::vector<std::pair<std::size_t, std::size_t>> channel_of_; // column -> port, channel

@@ -67,7 +67,7 @@ public:
             if (!(t > last && t - last <= limit && std::isfinite(t))) break;
             last = t;
         }
-        if (i > 0 && std::isfinite(last_)) { // the first row of a file goes through offer()
+        if (i > 0 && std::isfinite(last_) && !file_start_) { // a file's first row: offer()
             last_ = last;
             last_line_ = lines[i - 1];
             dropping_backward_ = false;
@@ -76,6 +76,12 @@ public:
         return 0;
     }
     double shift() const { return shift_; }
+    /// The rows to come are the next file of one recording: its first valid time starts a new
+    /// segment, after a missing sample, as a clock reset does under "split" (not a fault).
+    void next_file(std::string file) {
+        file_ = std::move(file);
+        file_start_ = std::isfinite(last_);
+    }
 
     bool held() const { return held_; }
     std::uint64_t held_row() const { return held_row_; }
@@ -85,6 +91,8 @@ public:
 
 private:
     enum class Verdict { accept, suspect, invalid, duplicate, backward };
+    template <class Accept>
+    void start_segment(double raw_s, std::uint64_t line, std::uint64_t row_id, Accept&& accept);
     Verdict classify(double t) const;
     void record(std::string what);
     [[noreturn]] void fail(std::uint64_t line, const std::string& what) const;
@@ -96,7 +104,7 @@ private:
     double last_ = -std::numeric_limits<double>::infinity(); // last accepted (shifted) time
     std::uint64_t last_line_ = 0;
     double shift_ = 0.0; // added to every time after a clock reset (split)
-    bool held_ = false, dropping_backward_ = false;
+    bool held_ = false, dropping_backward_ = false, file_start_ = false;
     double held_time_ = 0.0;
     std::uint64_t held_line_ = 0, held_row_ = 0;
     TimeFaultCounts counts_;
@@ -127,6 +135,12 @@ void TimeFaultFilter::offer(double raw_s, std::uint64_t line, std::uint64_t row_
             last_line_ = held_line_;
             accept(held_row_, Accepted{held_time_});
         }
+    }
+    if (file_start_ && std::isfinite(raw_s)) {
+        file_start_ = false;
+        dropping_backward_ = false;
+        start_segment(raw_s, line, row_id, accept);
+        return;
     }
     switch (classify(t)) {
     case Verdict::accept:
@@ -170,20 +184,26 @@ void TimeFaultFilter::offer(double raw_s, std::uint64_t line, std::uint64_t row_
             dropping_backward_ = true;
             return;
         }
-        // split: a clock reset. The new segment continues after a missing sample that marks
-        // the break, so recursive filters restart there and no time is invented beyond it.
+        // split: a clock reset.
         ++counts_.resets;
-        const double break_time = last_ + period_;
-        const double new_shift = break_time + period_ - raw_s;
         record(at(line) + ": clock reset from " + detail::format_real(last_ - shift_) + " s to " +
                detail::format_real(raw_s) + " s: new segment, its times shifted by " +
-               detail::format_real(new_shift) + " s after a missing sample");
-        shift_ = new_shift;
-        last_ = raw_s + shift_;
-        last_line_ = line;
-        accept(row_id, Accepted{last_, true, break_time});
+               detail::format_real(last_ + 2 * period_ - raw_s) + " s after a missing sample");
+        start_segment(raw_s, line, row_id, accept);
         return;
     }
+}
+
+// A new segment continues after a missing sample that marks the break, so recursive filters
+// restart there and no time is invented beyond it.
+template <class Accept>
+void TimeFaultFilter::start_segment(double raw_s, std::uint64_t line, std::uint64_t row_id,
+                                    Accept&& accept) {
+    const double break_time = last_ + period_;
+    shift_ = break_time + period_ - raw_s;
+    last_ = raw_s + shift_;
+    last_line_ = line;
+    accept(row_id, Accepted{last_, true, break_time});
 }
 
 template <class Accept>

@@ -160,3 +160,37 @@ TEST_CASE("gyro_scale_fit.toml on roll and tilt, checked on the four two-turn re
         if (recording != "y-left") CHECK(std::abs(std::abs(angle) / 720 - 1) < 0.015);
     }
 }
+
+TEST_CASE(
+    "accelerometer graphs: a fit on five moving recordings, |a| within 0.5 % of 1 g at rest") {
+    const fs::path out = temp_folder();
+    const auto fit = run_ok("accelerometer_fit.toml", out);
+    CHECK(figure(fit.result, "src", "files") == 5);
+    CHECK(figure(fit.result, "fit", "points") == 60);
+    CHECK(figure(fit.result, "fit", "skipped_windows") == 4); // one window at each file's seam
+    CHECK(figure(fit.result, "fit", "rms_norm_error_after") < 0.003);
+    const std::string calibration = file_text(out / "accel_calibration.toml");
+    const fs::path out7 = temp_folder();
+    run_ok("accelerometer_fit.toml", out7, {}, 7);
+    const std::string text7 = file_text(out7 / "accel_calibration.toml");
+    // The files differ only in their provenance line, which names the output folder.
+    CHECK(text7.substr(text7.find("[axis_calibration]")) ==
+          calibration.substr(calibration.find("[axis_calibration]")));
+
+    const fs::path data = fs::path(SENSORFLOW_SOURCE_DIR) / "data" / "mpu6050";
+    // Before: 3.5 %, -0.3 %, 1.5 % and 3.7 % off (data README); none of these files is fitted.
+    for (const std::string& recording :
+         std::vector<std::string>{"static-x-forward-z-up", "static-x-up-z-forward",
+                                  "static-y-down-z-forward", "static-10min"}) {
+        CAPTURE(recording);
+        const auto check =
+            run_ok("accelerometer_check.toml", out,
+                   {"correct.calibration=" + (out / "accel_calibration.toml").string(),
+                    "src.path=" + (data / (recording + ".csv")).string()});
+        const double before = figure(check.result, "before", "mean");
+        const double after = figure(check.result, "after", "mean");
+        MESSAGE(recording << ": |a| " << before << " -> " << after << " g");
+        CHECK(std::abs(after - 1) < 0.005);
+        CHECK(std::abs(after - 1) < std::abs(before - 1));
+    }
+}

@@ -3,6 +3,8 @@
 
 #include <doctest/doctest.h>
 
+#include <array>
+#include <cmath>
 #include <fstream>
 
 using namespace sensorflow::testing;
@@ -211,4 +213,68 @@ columns = ["a", "b"]
     const auto clash = run_graph(semicolons, {"src.delimiter=,"}, 0, true, dir);
     CHECK(clash.diagnostics.format().find("a decimal comma needs another field delimiter") !=
           std::string::npos);
+}
+
+TEST_CASE("csv_source paths: several files are one recording, a missing sample at each seam") {
+    const char* timed = R"([graph]
+connections = ["src.b -> out.b"]
+[blocks.src]
+type = "csv_source"
+paths = ["a.csv", "b.csv", "c.csv"]
+columns = ["b"]
+time_column = "t"
+time_unit = "ms"
+[blocks.out]
+type = "csv_sink"
+path = "o.csv"
+columns = ["b"]
+)";
+    const auto dir = temp_folder();
+    write_file(dir / "a.csv", "t,b\n0,1\n10,2\n20,3\n");
+    write_file(dir / "b.csv", "b,t\n4,0\n5,10\n"); // its clock starts again, columns reordered
+    write_file(dir / "c.csv", "t,b\n500,6\n510,7\n");
+    // Times go on one nominal step (10 ms, the first file's median) after the seam's sample.
+    const std::vector<std::array<double, 2>> expected = {{0.000, 1},   {0.010, 2}, {0.020, 3},
+                                                         {0.030, NAN}, {0.040, 4}, {0.050, 5},
+                                                         {0.060, NAN}, {0.070, 6}, {0.080, 7}};
+    for (std::size_t chunk : {1, 2, 3, 4096}) {
+        CAPTURE(chunk);
+        const auto ok = run_graph(timed, {}, chunk, false, dir);
+        REQUIRE_MESSAGE(ok.error.empty(), (ok.error + ok.diagnostics.format()));
+        CHECK(figure(ok.result, "src", "files") == 3);
+        const auto rows = read_csv_numbers(dir / "o.csv");
+        REQUIRE(rows.size() == expected.size());
+        for (std::size_t i = 0; i < rows.size(); ++i) {
+            CHECK(rows[i][0] == doctest::Approx(expected[i][0]).epsilon(1e-12));
+            if (std::isnan(expected[i][1]))
+                CHECK(std::isnan(rows[i][1]));
+            else
+                CHECK(rows[i][1] == expected[i][1]);
+        }
+    }
+
+    // Without a time column: the same seams in a uniform stream.
+    write_file(dir / "c.csv", "t,b\n500,6\n");
+    std::string untimed = csv_graph;
+    const std::string one_file = "path = \"data.csv\"";
+    untimed.replace(untimed.find(one_file), one_file.size(),
+                    "paths = [\"a.csv\", \"b.csv\", \"c.csv\"]");
+    const auto plain = run_graph(untimed, {}, 2, false, dir);
+    REQUIRE_MESSAGE(plain.error.empty(), (plain.error + plain.diagnostics.format()));
+    CHECK(figure(plain.result, "st", "count") == 6);
+    CHECK(figure(plain.result, "st", "nan_count") == 2);
+    CHECK(figure(plain.result, "st", "mean") == doctest::Approx(21.0 / 6));
+
+    // A column missing from a later file stops the run before it starts, naming that file.
+    write_file(dir / "c.csv", "t,x\n500,6\n");
+    const auto bad = run_graph(timed, {}, 0, true, dir);
+    CHECK_FALSE(bad.valid);
+    CHECK(bad.diagnostics.format().find("c.csv") != std::string::npos);
+    CHECK(bad.diagnostics.format().find("column 'b' is not in") != std::string::npos);
+    // A file of the list that is not there, and path with paths.
+    const auto absent = run_graph(
+        timed, {"src.paths=[\"" + (dir / "a.csv").string() + "\", \"d.csv\"]"}, 0, true, dir);
+    CHECK(absent.diagnostics.format().find("d.csv' not found") != std::string::npos);
+    const auto both = run_graph(timed, {"src.path=" + (dir / "a.csv").string()}, 0, true, dir);
+    CHECK(both.diagnostics.format().find("path or paths, not both") != std::string::npos);
 }

@@ -88,7 +88,7 @@ TEST_CASE("wrong type, out of range, not one of the choices") {
 
 TEST_CASE("missing required parameter, unconnected input, no sink") {
     const auto d =
-        graph_errors("[blocks.f]\ntype = \"csv_source\"\n\n[blocks.s]\ntype = \"stats\"\n");
+        graph_errors("[blocks.f]\ntype = \"sphere_fit\"\n\n[blocks.s]\ntype = \"stats\"\n");
     check_at(d, "needs parameter 'path'", 1, 9);
     check_at(d, "input 's.in' is not connected", 4, 9, "graph.connections");
 

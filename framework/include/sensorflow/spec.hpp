@@ -36,6 +36,7 @@ enum class ParamType {
                  ///< (in both, `{channel}` stands for the channel of a block applied per channel;
                  ///< such a block's output file without it gets ".CHANNEL" before its extension)
     any,         ///< anything; the block checks it
+    input_path_list, ///< files read one after the other, ["a.csv", "b.csv"]: each as input_path
 };
 
 const char* param_type_name(ParamType type);
@@ -61,6 +62,7 @@ struct ParamSpec {
     static ParamSpec table(std::string name, std::string doc) { return make(name, doc, ParamType::table); }
     static ParamSpec input_file(std::string name, std::string doc) { return make(name, doc, ParamType::input_path); }
     static ParamSpec output_file(std::string name, std::string doc) { return make(name, doc, ParamType::output_path); }
+    static ParamSpec input_files(std::string name, std::string doc) { return make(name, doc, ParamType::input_path_list); }
     static ParamSpec any(std::string name, std::string doc) { return make(name, doc, ParamType::any); }
 
     ParamSpec&& default_to(Value v) && { default_value = std::move(v); return std::move(*this); }
@@ -259,6 +261,7 @@ inline const char* param_type_name(ParamType type) {
     case ParamType::input_path: return "input file";
     case ParamType::output_path: return "output file";
     case ParamType::any: return "any";
+    case ParamType::input_path_list: return "input file list";
     }
     return "?";
 }

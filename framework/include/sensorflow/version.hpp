@@ -6,7 +6,7 @@
 #include <cstdint>
 
 #define SENSORFLOW_SDK_VERSION "0.1.0"
-#define SENSORFLOW_ABI_VERSION 6u
+#define SENSORFLOW_ABI_VERSION 7u
 
 namespace sensorflow {
 inline constexpr const char* sdk_version = SENSORFLOW_SDK_VERSION;
