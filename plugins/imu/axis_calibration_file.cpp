@@ -67,4 +67,23 @@ AxisCalibration read_axis_calibration(const std::filesystem::path& file,
     return cal;
 }
 
+Value matrix_value(const std::array<std::array<double, 3>, 3>& m) {
+    Value::Array rows;
+    for (const auto& r : m) rows.emplace_back(Value::Array{r[0], r[1], r[2]});
+    return Value(std::move(rows));
+}
+
+std::string axis_calibration_text(const std::string& writer, const std::string& provenance,
+                                  const AxisCalibration& calibration,
+                                  const CalibrationRecord& record) {
+    const auto& b = calibration.bias;
+    std::string text = "# written by sensorflow " + writer + ": corrected = matrix (raw - bias)\n";
+    text += "# " + provenance + "\n[axis_calibration]\n";
+    text += "unit = " + Value(calibration.unit).to_toml() + "\n";
+    text += "bias = " + Value(Value::Array{b[0], b[1], b[2]}).to_toml() + "\n";
+    text += "matrix = " + matrix_value(calibration.matrix).to_toml() + "\n";
+    for (const auto& [key, value] : record) text += key + " = " + value.to_toml() + "\n";
+    return text;
+}
+
 } // namespace sensorflow::imu

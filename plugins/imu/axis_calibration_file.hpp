@@ -18,6 +18,8 @@
 #include <array>
 #include <filesystem>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace sensorflow::imu {
 
@@ -31,5 +33,17 @@ struct AxisCalibration {
 /// file, or at `where` (the graph parameter) when it cannot be read.
 AxisCalibration read_axis_calibration(const std::filesystem::path& file,
                                       const SourceLocation& where);
+
+/// A fit's record beside the calibration: keys written after it, e.g. {"bias_std", [..]}.
+using CalibrationRecord = std::vector<std::pair<std::string, Value>>;
+
+/// A 3x3 matrix as a TOML value (a list of rows).
+Value matrix_value(const std::array<std::array<double, 3>, 3>& m);
+
+/// The file's text: who wrote it and the run's provenance as comments, then the calibration and
+/// the record, so that every fit writes the one format read_axis_calibration reads.
+std::string axis_calibration_text(const std::string& writer, const std::string& provenance,
+                                  const AxisCalibration& calibration,
+                                  const CalibrationRecord& record);
 
 } // namespace sensorflow::imu

@@ -54,7 +54,12 @@ public:
                        .above(0))
             .param(ParamSpec::real("quiet_rate", "and its |w| is below this, gyro unit")
                        .default_to(20.0)
-                       .above(0));
+                       .above(0))
+            .param(ParamSpec::strings("fit_axes",
+                                      "the axes whose scale is fitted; the others keep 1 (an "
+                                      "axis the recording only turns about while it is "
+                                      "vertical is not determined: gravity does not move)")
+                       .default_to(Value::Array{"x", "y", "z"}));
     }
     void start(StartContext& ctx) override {
         const Parameters& p = ctx.params();
@@ -63,6 +68,15 @@ public:
         quiet_accel_ = p.real("quiet_accel");
         quiet_rate_ = p.real("quiet_rate") * rate_scale_;
         clock_ = SampleClock::of(ctx.input(0));
+        free_.fill(false);
+        for (const std::string& axis : p.strings("fit_axes")) {
+            if (axis != "x" && axis != "y" && axis != "z")
+                p.fail("fit_axes", "names axes x, y and z, not '" + axis + "'",
+                       "e.g. fit_axes = [\"x\", \"y\"]");
+            free_[static_cast<std::size_t>(axis[0] - 'x')] = true;
+        }
+        if (free_ == std::array<bool, 3>{false, false, false})
+            p.fail("fit_axes", "names no axis", "e.g. fit_axes = [\"x\", \"y\", \"z\"]");
         out_.reset(p.string("path"));
         OutputFile::check_writable(out_.target(), p.where("path"));
         provenance_ = ctx.provenance();
@@ -188,6 +202,24 @@ private:
         return pass;
     }
 
+    // The normal equations with the fixed axes' rows and columns made identity (their step 0).
+    Value fitted_axes() const {
+        Value::Array names;
+        for (std::size_t a = 0; a < 3; ++a)
+            if (free_[a]) names.emplace_back(std::string(1, static_cast<char>('x' + a)));
+        return Value(std::move(names));
+    }
+    Eigen::Matrix3d restricted(const Eigen::Matrix3d& m) const {
+        Eigen::Matrix3d r = m;
+        for (int i = 0; i < 3; ++i)
+            if (!free_[static_cast<std::size_t>(i)]) {
+                r.row(i).setZero();
+                r.col(i).setZero();
+            }
+        return r;
+    }
+
+    std::array<bool, 3> free_{true, true, true}; // fit_axes
     double rate_scale_ = 1.0, quiet_accel_ = 0.02, quiet_rate_ = 0.0, rest_norm_ = 1.0;
     double last_t_ = 0.0;
     bool started_ = false, have_rest_ = false;
@@ -213,9 +245,11 @@ inline void GyroScaleFit::finish(FinishContext& ctx) {
     double lambda = 1e-3;
     int iterations = 0;
     for (; iterations < 50; ++iterations) {
-        Eigen::Matrix3d damped = pass.jtj;
+        Eigen::Matrix3d damped = restricted(pass.jtj);
         damped.diagonal() += lambda * pass.jtj.diagonal().cwiseMax(1e-12);
-        const Eigen::Vector3d step = damped.ldlt().solve(-pass.jtr);
+        Eigen::Vector3d step = damped.ldlt().solve(-pass.jtr);
+        for (int i = 0; i < 3; ++i)
+            if (!free_[static_cast<std::size_t>(i)]) step(i) = 0;
         const Pass trial = evaluate(s + step, false);
         if (std::isfinite(trial.cost) && trial.cost < pass.cost) {
             s += step;
@@ -231,28 +265,24 @@ inline void GyroScaleFit::finish(FinishContext& ctx) {
     const double n = static_cast<double>(pass.residuals);
     // Cluster-robust (sandwich) covariance over the quiet stretches, with the small-sample
     // factor G / (G - 1).
-    const Eigen::Matrix3d bread = pass.jtj.inverse();
+    Eigen::Matrix3d bread = restricted(pass.jtj);
+    for (int i = 0; i < 3; ++i)
+        if (!free_[static_cast<std::size_t>(i)]) bread(i, i) = 1;
+    bread = restricted(bread.inverse()); // a fixed scale has no error
     const double g = static_cast<double>(pass.stretches);
     const Eigen::Matrix3d cov = bread * pass.meat * bread * (g > 1 ? g / (g - 1) : 1.0);
     const Eigen::Vector3d std_error = cov.diagonal().cwiseSqrt();
     const double rms_before = std::sqrt(cost_before / (n / 3)) * 180 / std::numbers::pi;
     const double rms_after = std::sqrt(pass.cost / (n / 3)) * 180 / std::numbers::pi;
 
-    auto row = [](double a, double b, double c) { return Value(Value::Array{a, b, c}).to_toml(); };
-    std::string text = "# written by sensorflow gyro_scale_fit: corrected = matrix (raw - bias)\n";
-    text += "# " + provenance_ + "\n[axis_calibration]\n";
-    text += "unit = " + Value(unit_).to_toml() + "\n";
-    text += "bias = " + row(0, 0, 0) + "\n";
-    std::string m = "[";
-    for (int i = 0; i < 3; ++i) {
-        if (i) m += ", ";
-        m += row(i == 0 ? s(0) : 0, i == 1 ? s(1) : 0, i == 2 ? s(2) : 0);
-    }
-    text += "matrix = " + m + "]\n";
-    text += "scale_std = " + row(std_error(0), std_error(1), std_error(2)) + "\n";
-    text += "quiet_instants = " + std::to_string(quiet_count_) + "\n";
-    text += "rms_angle_before_deg = " + Value(rms_before).to_toml() + "\n";
-    text += "rms_angle_after_deg = " + Value(rms_after).to_toml() + "\n";
+    AxisCalibration calibration{unit_, {0, 0, 0}, {{{s(0), 0, 0}, {0, s(1), 0}, {0, 0, s(2)}}}};
+    const std::string text = axis_calibration_text(
+        "gyro_scale_fit", provenance_, calibration,
+        {{"scale_std", Value(Value::Array{std_error(0), std_error(1), std_error(2)})},
+         {"fit_axes", fitted_axes()},
+         {"quiet_instants", Value(static_cast<std::int64_t>(quiet_count_))},
+         {"rms_angle_before_deg", Value(rms_before)},
+         {"rms_angle_after_deg", Value(rms_after)}});
     out_.write(text);
     ctx.publish(out_);
 
@@ -267,12 +297,17 @@ inline void GyroScaleFit::finish(FinishContext& ctx) {
     }
     char line[240];
     std::snprintf(line, sizeof line,
-                  "gyro_scale_fit: %llu quiet instants, gravity misfit %.3f -> %.3f deg RMS; "
-                  "scale x %.5f +- %.2g, y %.5f +- %.2g, z %.5f +- %.2g; written to %s",
-                  static_cast<unsigned long long>(quiet_count_), rms_before, rms_after, s(0),
-                  std_error(0), s(1), std_error(1), s(2), std_error(2),
-                  out_.target().string().c_str());
-    ctx.print(line);
+                  "gyro_scale_fit: %llu quiet instants, gravity misfit %.3f -> %.3f deg RMS; scale",
+                  static_cast<unsigned long long>(quiet_count_), rms_before, rms_after);
+    std::string text_line = line;
+    for (int a = 0; a < 3; ++a) {
+        if (free_[static_cast<std::size_t>(a)])
+            std::snprintf(line, sizeof line, " %c %.5f +- %.2g,", axes[a], s(a), std_error(a));
+        else
+            std::snprintf(line, sizeof line, " %c 1 (not fitted),", axes[a]);
+        text_line += line;
+    }
+    ctx.print(text_line + " written to " + out_.target().string());
 }
 
 } // namespace sensorflow::imu

@@ -7,6 +7,7 @@
 // is dropped and from then on only every 2^k-th window is kept.
 #pragma once
 
+#include "axis_calibration_file.hpp"
 #include "norm_fit.hpp"
 
 #include <sensorflow/sdk.hpp>
@@ -149,30 +150,26 @@ inline void SphereFit::finish(FinishContext& ctx) {
                         " points do not determine every parameter (they cover too few "
                         "directions); record more orientations, or use model = \"scale\"");
 
-    auto row = [](const auto& v) { return Value(Value::Array{v(0), v(1), v(2)}).to_toml(); };
-    auto matrix = [&](const Eigen::Matrix3d& m) {
-        std::string text = "[";
-        for (int r = 0; r < 3; ++r) {
-            if (r) text += ", ";
-            text += row(m.row(r));
-        }
-        text += "]";
-        return text;
+    auto triple = [](const Eigen::Vector3d& v) { return Value(Value::Array{v(0), v(1), v(2)}); };
+    auto rows = [](const Eigen::Matrix3d& m) {
+        std::array<std::array<double, 3>, 3> r{};
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 3; ++j)
+                r[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] = m(i, j);
+        return r;
     };
-    std::string text = "# written by sensorflow sphere_fit: corrected = matrix (raw - bias)\n";
-    text += "# " + provenance_ + "\n[axis_calibration]\n";
-    text += "unit = " + Value(unit_).to_toml() + "\n";
-    text += "bias = " + row(fit.bias) + "\n";
-    text += "matrix = " + matrix(fit.matrix) + "\n";
-    text += "bias_std = " + row(fit.bias_std) + "\n";
-    text += "matrix_std = " + matrix(fit.matrix_std) + "\n";
-    text += "model = " + Value(model_ == NormModel::full ? "full" : "scale").to_toml() + "\n";
-    text += "norm = " + Value(radius).to_toml() + "\n";
-    text += "points = " + std::to_string(points_.size()) + "\n";
-    text += "windows = " + std::to_string(windows_) + "\n";
-    text += "rms_norm_error_before = " + Value(fit.rms_before).to_toml() + "\n";
-    text += "rms_norm_error_after = " + Value(fit.rms_after).to_toml() + "\n";
-    text += "converged = " + std::string(fit.converged ? "true" : "false") + "\n";
+    AxisCalibration calibration{unit_, {fit.bias(0), fit.bias(1), fit.bias(2)}, rows(fit.matrix)};
+    const std::string text =
+        axis_calibration_text("sphere_fit", provenance_, calibration,
+                              {{"bias_std", triple(fit.bias_std)},
+                               {"matrix_std", matrix_value(rows(fit.matrix_std))},
+                               {"model", Value(model_ == NormModel::full ? "full" : "scale")},
+                               {"norm", Value(radius)},
+                               {"points", Value(static_cast<std::int64_t>(points_.size()))},
+                               {"windows", Value(static_cast<std::int64_t>(windows_))},
+                               {"rms_norm_error_before", Value(fit.rms_before)},
+                               {"rms_norm_error_after", Value(fit.rms_after)},
+                               {"converged", Value(fit.converged)}});
     out_.write(text);
     ctx.publish(out_);
 

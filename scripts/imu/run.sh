@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The 3-axis IMU walk-through in one command (graphs/imu/README.md): the gyro axis signs from
-# the data, the magnetometer's calibration and its check, the attitude through roll and tilt, the
-# two turns about z, and the figures.
+# the data, the accelerometer's calibration and its check at rest, the magnetometer's calibration
+# and its check, the attitude through roll and tilt, the two turns about z, the gyro scale factors
+# checked on the four turns, and the figures.
 #
 #   scripts/imu/run.sh OUTDIR
 #
@@ -30,11 +31,19 @@ run() { # graph, then extra arguments; the report goes to OUTDIR/NAME.log
 }
 
 run axis_signs
+run accelerometer_fit
+for r in static-x-forward-z-up static-x-up-z-forward static-y-down-z-forward static-10min; do
+  echo "== accelerometer_check.toml on $r"
+  "$sf" run "$graphs/accelerometer_check.toml" --out "$out" \
+    --set "correct.calibration=$out/accel_calibration.toml" \
+    --set "src.path=$repo/data/mpu6050/$r.csv" >"$out/accelerometer_check-$r.log" 2>&1
+  grep -E "^(before|after)\.mean" "$out/accelerometer_check-$r.log" | sed "s/^/$r: |a| /" || true
+done
 run magnetometer_fit
 run magnetometer_check --set "correct.calibration=$out/mag_calibration.toml"
-run attitude
+run attitude --set "accel_calibration.calibration=$out/accel_calibration.toml"
 run turn_z
-run gyro_scale_fit
+run gyro_scale_fit --set "accel_calibration.calibration=$out/accel_calibration.toml"
 for r in z x-forward x-up y-left; do
   echo "== turn.toml on rotate-2x360-ccw-$r"
   "$sf" run "$graphs/turn.toml" --out "$out" --set "scale.calibration=$out/gyro_scale.toml" \

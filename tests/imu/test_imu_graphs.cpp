@@ -80,11 +80,15 @@ TEST_CASE("axis_signs.toml: the gyro signs that fit are -x -y z, and a wrong exp
 }
 
 TEST_CASE("attitude.toml: the filter agrees with gravity better than the gyro alone") {
+    const fs::path calibrated = temp_folder();
+    run_ok("accelerometer_fit.toml", calibrated);
+    const std::string accel_calibration =
+        "accel_calibration.calibration=" + (calibrated / "accel_calibration.toml").string();
     std::string reference;
     for (std::size_t chunk : {4096u, 7u, 1u}) {
         CAPTURE(chunk);
         const fs::path out = temp_folder();
-        run_ok("attitude.toml", out, {}, chunk);
+        run_ok("attitude.toml", out, {accel_calibration}, chunk);
         const std::string text = file_text(out / "attitude.csv");
         if (reference.empty()) {
             reference = text;
@@ -92,11 +96,17 @@ TEST_CASE("attitude.toml: the filter agrees with gravity better than the gyro al
             MESSAGE("quiet instants " << t.quiet << ": complementary " << t.filter_rms
                                       << " deg RMS, EKF " << t.ekf_rms << ", smoother "
                                       << t.smoother_rms << ", gyro alone " << t.gyro_only_rms);
-            CHECK(t.quiet > 800);
-            CHECK(t.gyro_only_rms < 2.5); // 2.30 deg: the offsets removed, the signs that fit
-            CHECK(t.filter_rms < t.gyro_only_rms); // 1.83 deg
-            CHECK(t.ekf_rms < t.filter_rms);       // 1.73 deg
-            CHECK(t.smoother_rms < t.ekf_rms);     // 1.71 deg
+            CHECK(t.quiet > 850);
+            // With the accelerometer as it reads (no calibration) these were 2.30, 1.83, 1.73
+            // and 1.71 deg.
+            CHECK(t.gyro_only_rms < 2.25); // 2.18 deg: the offsets removed, the signs that fit
+            CHECK(t.filter_rms < 1.6);     // 1.51 deg
+            CHECK(t.ekf_rms < 1.45);       // 1.39 deg
+            CHECK(t.ekf_rms < t.filter_rms);
+            // The smoother is within 0.02 deg of the EKF here (1.41): against the
+            // accelerometer, which both trust at these instants, it has nothing to gain. On
+            // simulated truth it is below the filter (test_imu_truth.cpp).
+            CHECK(std::abs(t.smoother_rms - t.ekf_rms) < 0.05);
         } else {
             CHECK(text == reference);
         }
@@ -133,21 +143,34 @@ TEST_CASE("magnetometer graphs: the fit, then the norm's spread below 1 %") {
 
 TEST_CASE("gyro_scale_fit.toml on roll and tilt, checked on the four two-turn recordings") {
     const fs::path out = temp_folder();
-    const auto fit = run_ok("gyro_scale_fit.toml", out);
-    CHECK(figure(fit.result, "fit", "quiet_instants") == 850);
-    CHECK(figure(fit.result, "fit", "scale_z_std") > 0.02); // z: weakly determined by gravity
-    CHECK(figure(fit.result, "fit", "scale_x") == doctest::Approx(1.01278).epsilon(1e-4));
-    CHECK(figure(fit.result, "fit", "scale_y") == doctest::Approx(0.96804).epsilon(1e-4));
-    CHECK(figure(fit.result, "fit", "scale_z") == doctest::Approx(1.01635).epsilon(1e-4));
+    run_ok("accelerometer_fit.toml", out);
+    const std::string accel_calibration =
+        "accel_calibration.calibration=" + (out / "accel_calibration.toml").string();
+    const auto fit = run_ok("gyro_scale_fit.toml", out, {accel_calibration});
+    CHECK(figure(fit.result, "fit", "quiet_instants") == 872);
+    CHECK(figure(fit.result, "fit", "scale_x") == doctest::Approx(1.01971).epsilon(1e-4));
+    CHECK(figure(fit.result, "fit", "scale_y") == doctest::Approx(0.99366).epsilon(1e-4));
+    CHECK(figure(fit.result, "fit", "scale_x_std") > 0.001);
+    // z is not fitted (fit_axes): gravity does not see a turn about the vertical.
+    CHECK(figure(fit.result, "fit", "scale_z") == 1.0);
+    CHECK(figure(fit.result, "fit", "scale_z_std") == 0.0);
+    // Fitted anyway, it is 0.88: 12 % below what the z turn needs, at 7 of its standard errors.
+    const auto all_axes = run_ok("gyro_scale_fit.toml", temp_folder(),
+                                 {accel_calibration, "fit.fit_axes=[\"x\", \"y\", \"z\"]"});
+    CHECK(figure(all_axes.result, "fit", "scale_z") == doctest::Approx(0.8791).epsilon(1e-3));
+    const auto bad_axis = run_graph_file(imu_graphs / "gyro_scale_fit.toml", temp_folder(),
+                                         {accel_calibration, "fit.fit_axes=[\"x\", \"w\"]"});
+    CHECK(bad_axis.diagnostics.format().find("names axes x, y and z, not 'w'") !=
+          std::string::npos);
     CHECK(figure(fit.result, "fit", "rms_angle_after_deg") <
           figure(fit.result, "fit", "rms_angle_before_deg"));
     const fs::path data = fs::path(SENSORFLOW_SOURCE_DIR) / "data" / "mpu6050";
     // Truth 720 deg each; the y turn reads negative: in the accelerometer's frame it is about -y.
     const std::vector<std::tuple<std::string, std::string, double>> turns = {
-        {"z", "angle[z]", 717.77},
-        {"x-forward", "angle[x]", 716.38},
-        {"x-up", "angle[x]", 717.89},
-        {"y-left", "angle[y]", -704.29}};
+        {"z", "angle[z]", 706.22}, // no z scale: the offsets removed only (-1.9 %)
+        {"x-forward", "angle[x]", 721.28},
+        {"x-up", "angle[x]", 722.80},
+        {"y-left", "angle[y]", -722.93}};
     for (const auto& [recording, channel, expected] : turns) {
         CAPTURE(recording);
         const auto turn =
@@ -157,7 +180,7 @@ TEST_CASE("gyro_scale_fit.toml on roll and tilt, checked on the four two-turn re
         const double angle = figure(turn.result, channel, "final_value");
         MESSAGE(recording << ": " << angle << " deg");
         CHECK(angle == doctest::Approx(expected).epsilon(1e-4));
-        if (recording != "y-left") CHECK(std::abs(std::abs(angle) / 720 - 1) < 0.015);
+        if (recording != "z") CHECK(std::abs(std::abs(angle) / 720 - 1) < 0.005);
     }
 }
 
