@@ -21,6 +21,26 @@ sample_rate_hz = 10.0
 type = "stats"
 )";
 
+const char* timed_graph = R"([graph]
+connections = ["src.b -> out.b"]
+[blocks.src]
+type = "csv_source"
+path = "data.csv"
+columns = ["b"]
+time_column = "t"
+time_unit = "ms"
+[blocks.out]
+type = "csv_sink"
+path = "o.csv"
+columns = ["b"]
+)";
+
+// A graph with its one input file replaced by a list of them.
+std::string reading_files(std::string graph, const std::string& files) {
+    const std::string one_file = "path = \"data.csv\"";
+    return graph.replace(graph.find(one_file), one_file.size(), "paths = " + files);
+}
+
 GraphOutcome run_on(const std::string& data, const std::vector<std::string>& sets = {},
                     const char* graph = csv_graph) {
     const auto dir = temp_folder();
@@ -86,19 +106,7 @@ TEST_CASE("empty file, unknown column, missing file, folder") {
 }
 
 TEST_CASE("a time column makes an irregular stream and must increase") {
-    const char* timed = R"([graph]
-connections = ["src.b -> out.b"]
-[blocks.src]
-type = "csv_source"
-path = "data.csv"
-columns = ["b"]
-time_column = "t"
-time_unit = "ms"
-[blocks.out]
-type = "csv_sink"
-path = "o.csv"
-columns = ["b"]
-)";
+    const char* timed = timed_graph;
     const auto dir = temp_folder();
     write_file(dir / "data.csv", "t,b\n0,1\n10,2\n30,3\n31,4\n");
     const auto ok = run_graph(timed, {}, 3, false, dir);
@@ -216,19 +224,8 @@ columns = ["a", "b"]
 }
 
 TEST_CASE("csv_source paths: several files are one recording, a missing sample at each seam") {
-    const char* timed = R"([graph]
-connections = ["src.b -> out.b"]
-[blocks.src]
-type = "csv_source"
-paths = ["a.csv", "b.csv", "c.csv"]
-columns = ["b"]
-time_column = "t"
-time_unit = "ms"
-[blocks.out]
-type = "csv_sink"
-path = "o.csv"
-columns = ["b"]
-)";
+    const std::string three_files = "[\"a.csv\", \"b.csv\", \"c.csv\"]";
+    const std::string timed = reading_files(timed_graph, three_files);
     const auto dir = temp_folder();
     write_file(dir / "a.csv", "t,b\n0,1\n10,2\n20,3\n");
     write_file(dir / "b.csv", "b,t\n4,0\n5,10\n"); // its clock starts again, columns reordered
@@ -255,11 +252,7 @@ columns = ["b"]
 
     // Without a time column: the same seams in a uniform stream.
     write_file(dir / "c.csv", "t,b\n500,6\n");
-    std::string untimed = csv_graph;
-    const std::string one_file = "path = \"data.csv\"";
-    untimed.replace(untimed.find(one_file), one_file.size(),
-                    "paths = [\"a.csv\", \"b.csv\", \"c.csv\"]");
-    const auto plain = run_graph(untimed, {}, 2, false, dir);
+    const auto plain = run_graph(reading_files(csv_graph, three_files), {}, 2, false, dir);
     REQUIRE_MESSAGE(plain.error.empty(), (plain.error + plain.diagnostics.format()));
     CHECK(figure(plain.result, "st", "count") == 6);
     CHECK(figure(plain.result, "st", "nan_count") == 2);
