@@ -1,4 +1,5 @@
-// `stats`: count, mean, standard deviation, min, max and RMS of a stream (NaNs counted apart),
+// `stats`: count, mean, standard deviation, min, max, RMS, first and last value of a stream (NaNs
+// counted apart),
 // printed and optionally written as JSON. Welford's update keeps the variance accurate for
 // signals with a large mean.
 #pragma once
@@ -14,7 +15,7 @@ namespace sensorflow::sinks {
 struct RunningStats {
     std::uint64_t count = 0, nan_count = 0;
     std::uint64_t gaps = 0, longest_gap = 0, gap = 0; // runs of missing samples
-    double mean = 0.0, m2 = 0.0, sum_squares = 0.0;
+    double mean = 0.0, m2 = 0.0, sum_squares = 0.0, first = 0.0, last = 0.0;
     double min = std::numeric_limits<double>::infinity(),
            max = -std::numeric_limits<double>::infinity();
 
@@ -27,7 +28,8 @@ struct RunningStats {
                 continue;
             }
             gap = 0;
-            ++count;
+            if (count++ == 0) first = v;
+            last = v;
             const double delta = v - mean;
             mean += delta / static_cast<double>(count);
             m2 += delta * (v - mean);
@@ -48,7 +50,8 @@ public:
     static BlockSpec spec() {
         return BlockSpec(
                    "stats",
-                   "Count, mean, std, min, max and RMS of a stream; printed and optionally JSON.")
+                   "Count, mean, std, min, max, RMS, first and last value of a stream; printed "
+                   "and optionally JSON.")
             .on_missing(MissingPolicy::skip,
                         "missing samples are left out of the figures and counted: nan_count, "
                         "missing_gaps (runs of missing samples) and longest_gap_samples")
@@ -81,7 +84,9 @@ public:
                        {"std", any ? stats_.std_dev() : nan, true},
                        {"min", any ? stats_.min : nan, true},
                        {"max", any ? stats_.max : nan, true},
-                       {"rms", any ? stats_.rms() : nan, true}};
+                       {"rms", any ? stats_.rms() : nan, true},
+                       {"first", any ? stats_.first : nan, true},
+                       {"last", any ? stats_.last : nan, true}};
         for (const auto& f : figures) ctx.report(f.name, f.value, f.has_unit ? unit_ : "");
         if (!write_json_) return;
         Json doc = {{"stream", stream_}, {"unit", unit_}};

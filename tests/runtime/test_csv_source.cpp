@@ -257,6 +257,8 @@ TEST_CASE("csv_source paths: several files are one recording, a missing sample a
     CHECK(figure(plain.result, "st", "count") == 6);
     CHECK(figure(plain.result, "st", "nan_count") == 2);
     CHECK(figure(plain.result, "st", "mean") == doctest::Approx(21.0 / 6));
+    CHECK(figure(plain.result, "st", "first") == 1);
+    CHECK(figure(plain.result, "st", "last") == 6);
 
     // A column missing from a later file stops the run before it starts, naming that file.
     write_file(dir / "c.csv", "t,x\n500,6\n");
