@@ -23,7 +23,7 @@ inline Eigen::Quaterniond initial_attitude(const Eigen::Vector3d& accel,
     if (valid_vector(mag)) {
         const Eigen::Vector3d h = q * mag;
         q = Eigen::Quaterniond(
-                Eigen::AngleAxisd(std::atan2(h.y(), h.x()), Eigen::Vector3d::UnitZ())) *
+                Eigen::AngleAxisd(-std::atan2(h.y(), h.x()), Eigen::Vector3d::UnitZ())) *
             q;
     }
     return q.normalized();
