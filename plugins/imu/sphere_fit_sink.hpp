@@ -4,11 +4,12 @@
 // static_max_std: imu_tk's detection of static intervals, without the gyroscope), so that the
 // norm of each point is gravity; for a magnetometer every window of a tumbling recording (the
 // field's norm does not depend on motion). Memory is bounded: past max_points, every other point
-// is dropped and from then on only every 2^k-th window is kept.
+// is dropped and from then on only every 2^k-th window is kept (window_means.hpp).
 #pragma once
 
 #include "axis_calibration_file.hpp"
 #include "norm_fit.hpp"
+#include "window_means.hpp"
 
 #include <sensorflow/sdk.hpp>
 
@@ -57,12 +58,12 @@ public:
     void start(StartContext& ctx) override {
         const Parameters& p = ctx.params();
         static_only_ = p.string("points") == "static";
-        window_ = std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(
-                                               p.real("window_s") * ctx.input(0).sample_rate_hz)));
+        windows_ = WindowMeans<3>(static_cast<std::size_t>(
+            std::lround(p.real("window_s") * ctx.input(0).sample_rate_hz)));
         max_std_ = p.real("static_max_std");
         if (p.has("norm")) norm_ = p.real("norm");
         model_ = p.string("model") == "scale" ? NormModel::scale : NormModel::full;
-        max_points_ = static_cast<std::size_t>(p.integer("max_points"));
+        points_ = ThinnedPoints<Eigen::Vector3d>(static_cast<std::size_t>(p.integer("max_points")));
         unit_ = ctx.input(0).unit;
         out_.reset(p.string("path"));
         OutputFile::check_writable(out_.target(), p.where("path"));
@@ -71,68 +72,43 @@ public:
     void process(ProcessContext& ctx) override {
         const std::span<const double> in[3] = {ctx.in(0, 0), ctx.in(0, 1), ctx.in(0, 2)};
         for (std::size_t i = 0; i < in[0].size(); ++i) {
-            bool valid = true;
-            for (int a = 0; a < 3; ++a) {
-                const double v = in[a][i];
-                valid = valid && std::isfinite(v);
-                sum_[a] += v;
-                sum_sq_[a] += v * v;
+            if (!windows_.add({in[0][i], in[1][i], in[2][i]})) continue;
+            ++window_count_;
+            if (!windows_.valid()) {
+                ++skipped_;
+                continue;
             }
-            window_valid_ = window_valid_ && valid;
-            if (++in_window_ == window_) close_window();
+            if (static_only_ && windows_.largest_variance(0, 3) > max_std_ * max_std_) continue;
+            points_.offer(Eigen::Vector3d(windows_.mean(0), windows_.mean(1), windows_.mean(2)));
         }
     }
     void finish(FinishContext& ctx) override;
 
 private:
-    void close_window() {
-        const double n = static_cast<double>(in_window_);
-        Eigen::Vector3d mean;
-        double largest_var = 0.0;
-        for (int a = 0; a < 3; ++a) {
-            mean(a) = sum_[a] / n;
-            largest_var = std::max(largest_var, sum_sq_[a] / n - mean(a) * mean(a));
-        }
-        const bool keep = window_valid_ && (!static_only_ || largest_var <= max_std_ * max_std_);
-        if (!window_valid_) ++skipped_;
-        if (keep && windows_kept_++ % stride_ == 0) {
-            points_.push_back(mean);
-            if (points_.size() > max_points_) {
-                for (std::size_t k = 0; 2 * k < points_.size(); ++k) points_[k] = points_[2 * k];
-                points_.resize((points_.size() + 1) / 2);
-                stride_ *= 2;
-            }
-        }
-        ++windows_;
-        in_window_ = 0;
-        window_valid_ = true;
-        sum_ = {0, 0, 0};
-        sum_sq_ = {0, 0, 0};
-    }
-
-    bool static_only_ = true, window_valid_ = true;
-    std::size_t window_ = 1, in_window_ = 0, max_points_ = 100000, stride_ = 1;
-    std::uint64_t windows_ = 0, windows_kept_ = 0, skipped_ = 0;
+    bool static_only_ = true;
+    WindowMeans<3> windows_;
+    ThinnedPoints<Eigen::Vector3d> points_;
+    std::uint64_t window_count_ = 0, skipped_ = 0;
     double max_std_ = 0.05;
     std::optional<double> norm_;
     NormModel model_ = NormModel::full;
-    std::array<double, 3> sum_{}, sum_sq_{};
-    std::vector<Eigen::Vector3d> points_;
     std::string unit_, provenance_;
     OutputFile out_;
 };
 
 inline void SphereFit::finish(FinishContext& ctx) {
+    const std::vector<Eigen::Vector3d>& points = points_.points();
     const std::size_t parameters = model_ == NormModel::full ? 9 : 6;
-    if (points_.size() <= parameters)
-        throw DataError("sphere_fit found " + std::to_string(points_.size()) + " " +
-                        (static_only_ ? "static " : "") + "windows in " + std::to_string(windows_) +
-                        "; the fit needs more than " + std::to_string(parameters) +
+    if (points.size() <= parameters)
+        throw DataError("sphere_fit found " + std::to_string(points.size()) + " " +
+                        (static_only_ ? "static " : "") + "windows in " +
+                        std::to_string(window_count_) + "; the fit needs more than " +
+                        std::to_string(parameters) +
                         (static_only_ ? " (raise static_max_std, shorten window_s, or record "
                                         "more orientations at rest)"
                                       : " (record longer)"));
-    Eigen::Vector3d lo = points_[0], hi = points_[0];
-    for (const auto& v : points_) {
+    Eigen::Vector3d lo = points[0], hi = points[0];
+    for (const auto& v : points) {
         lo = lo.cwiseMin(v);
         hi = hi.cwiseMax(v);
     }
@@ -141,12 +117,12 @@ inline void SphereFit::finish(FinishContext& ctx) {
     const Eigen::Vector3d start =
         static_only_ ? Eigen::Vector3d::Zero() : Eigen::Vector3d((lo + hi) / 2);
     double mean_norm = 0.0;
-    for (const auto& v : points_) mean_norm += (v - start).norm();
-    mean_norm /= static_cast<double>(points_.size());
+    for (const auto& v : points) mean_norm += (v - start).norm();
+    mean_norm /= static_cast<double>(points.size());
     const double radius = norm_ ? *norm_ : static_only_ ? 1.0 : mean_norm;
-    const NormFit fit = fit_norm(points_, radius, model_, start, radius / mean_norm);
+    const NormFit fit = fit_norm(points, radius, model_, start, radius / mean_norm);
     if (!fit.determined)
-        throw DataError("sphere_fit: the " + std::to_string(points_.size()) +
+        throw DataError("sphere_fit: the " + std::to_string(points.size()) +
                         " points do not determine every parameter (they cover too few "
                         "directions); record more orientations, or use model = \"scale\"");
 
@@ -165,15 +141,15 @@ inline void SphereFit::finish(FinishContext& ctx) {
                                {"matrix_std", matrix_value(rows(fit.matrix_std))},
                                {"model", Value(model_ == NormModel::full ? "full" : "scale")},
                                {"norm", Value(radius)},
-                               {"points", Value(static_cast<std::int64_t>(points_.size()))},
-                               {"windows", Value(static_cast<std::int64_t>(windows_))},
+                               {"points", Value(static_cast<std::int64_t>(points.size()))},
+                               {"windows", Value(static_cast<std::int64_t>(window_count_))},
                                {"rms_norm_error_before", Value(fit.rms_before)},
                                {"rms_norm_error_after", Value(fit.rms_after)},
                                {"converged", Value(fit.converged)}});
     out_.write(text);
     ctx.publish(out_);
 
-    ctx.report("points", static_cast<double>(points_.size()));
+    ctx.report("points", static_cast<double>(points.size()));
     ctx.report("skipped_windows", static_cast<double>(skipped_));
     ctx.report("rms_norm_error_before", fit.rms_before, unit_);
     ctx.report("rms_norm_error_after", fit.rms_after, unit_);
@@ -187,7 +163,7 @@ inline void SphereFit::finish(FinishContext& ctx) {
     char line[200];
     std::snprintf(line, sizeof line,
                   "sphere_fit: %zu points, |v| - %.6g rms %.4g -> %.4g %s, written to %s",
-                  points_.size(), radius, fit.rms_before, fit.rms_after, unit_.c_str(),
+                  points.size(), radius, fit.rms_before, fit.rms_after, unit_.c_str(),
                   out_.target().string().c_str());
     ctx.print(line);
     for (int a = 0; a < 3; ++a) {

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The 3-axis IMU walk-through in one command (graphs/imu/README.md): the gyro axis signs from
 # the data, the accelerometer's calibration and its check at rest, the magnetometer's calibration
-# and its check, the attitude through roll and tilt, the two turns about z, the gyro scale factors
-# checked on the four turns, and the figures.
+# and its check, the magnetometer turned into the accelerometer's axes, the attitude and the
+# heading through roll and tilt, the two turns about z, the gyro scale factors checked on the four
+# turns, and the figures.
 #
 #   scripts/imu/run.sh OUTDIR
 #
@@ -26,7 +27,7 @@ run() { # graph, then extra arguments; the report goes to OUTDIR/NAME.log
   shift
   echo "== $name"
   "$sf" run "$graphs/$name.toml" --out "$out" "$@" >"$out/$name.log" 2>&1
-  grep -E "gyro signs|sphere_fit|gyro_scale_fit|final_value|yaw_stats.max|^(before|after)\.(mean|std)" \
+  grep -E "gyro signs|sphere_fit|gyro_scale_fit|field_alignment_fit|final_value|yaw_stats.max|^yaw_.*\.(first|last)|^(before|after)\.(mean|std)" \
     "$out/$name.log" || true
 }
 
@@ -41,7 +42,11 @@ for r in static-x-forward-z-up static-x-up-z-forward static-y-down-z-forward sta
 done
 run magnetometer_fit
 run magnetometer_check --set "correct.calibration=$out/mag_calibration.toml"
+run magnetometer_alignment --set "accel_calibration.calibration=$out/accel_calibration.toml" \
+  --set "fit.calibration=$out/mag_calibration.toml"
 run attitude --set "accel_calibration.calibration=$out/accel_calibration.toml"
+run heading --set "accel_calibration.calibration=$out/accel_calibration.toml" \
+  --set "mag_body.calibration=$out/mag_alignment.toml"
 run turn_z
 run gyro_scale_fit --set "accel_calibration.calibration=$out/accel_calibration.toml"
 for r in z x-forward x-up y-left; do

@@ -33,7 +33,9 @@ for r in static-x-forward-z-up static-x-up-z-forward static-y-down-z-forward sta
   am=$(grep -oP '^after\.mean = \K\S+' "$work/out/accelerometer_check-$r.log")
   awk -v a="$am" 'BEGIN { exit !(a > 0.995 && a < 1.005) }' || fail "|a| at rest on $r: $am"
 done
-for f in attitude.csv mag_corrected.csv; do [[ -s $work/out/$f ]] || fail "$f missing"; done
+grep -q "field_alignment_fit: 98 static windows; the magnetometer turned by 5\.9" "$work/run.log" || fail "magnetometer alignment"
+grep -q "^yaw_gyro_only.last = 2\.2" "$work/run.log" || fail "heading of the gyro alone"
+for f in attitude.csv heading.csv mag_corrected.csv; do [[ -s $work/out/$f ]] || fail "$f missing"; done
 
 if "$python" -c "import matplotlib, numpy" 2>/dev/null; then
   for f in attitude.png magnetometer.png; do

@@ -217,3 +217,57 @@ TEST_CASE(
         CHECK(std::abs(after - 1) < std::abs(before - 1));
     }
 }
+
+TEST_CASE("magnetometer_alignment.toml and heading.toml: the field in the accelerometer's axes, "
+          "the heading through roll and tilt") {
+    const fs::path out = temp_folder();
+    run_ok("accelerometer_fit.toml", out);
+    run_ok("magnetometer_fit.toml", out);
+    const std::string accel_calibration =
+        "accel_calibration.calibration=" + (out / "accel_calibration.toml").string();
+    const auto fit =
+        run_ok("magnetometer_alignment.toml", out,
+               {accel_calibration, "fit.calibration=" + (out / "mag_calibration.toml").string()});
+    CHECK(figure(fit.result, "fit", "points") == 98);
+    // A rotation of 6 deg, mostly about x, well outside its standard errors (0.1 deg).
+    CHECK(figure(fit.result, "fit", "rotation_deg") == doctest::Approx(5.968).epsilon(1e-3));
+    CHECK(figure(fit.result, "fit", "rotation_x_deg") >
+          20 * figure(fit.result, "fit", "rotation_x_std_deg"));
+    CHECK(figure(fit.result, "fit", "rms_cosine_after") <
+          0.25 * figure(fit.result, "fit", "rms_cosine_before"));
+
+    std::string reference;
+    for (std::size_t chunk : {4096u, 7u}) {
+        CAPTURE(chunk);
+        const fs::path run = temp_folder();
+        const auto heading = run_ok(
+            "heading.toml", run,
+            {accel_calibration, "mag_body.calibration=" + (out / "mag_alignment.toml").string()},
+            chunk);
+        const std::string text = file_text(run / "heading.csv");
+        if (!reference.empty()) {
+            CHECK(text == reference);
+            continue;
+        }
+        reference = text;
+        auto change = [&](const std::string& stats) {
+            return figure(heading.result, stats, "last") - figure(heading.result, stats, "first");
+        };
+        const double start = figure(heading.result, "yaw_ekf", "first");
+        CHECK(figure(heading.result, "yaw_filter", "first") == start);
+        CHECK(figure(heading.result, "yaw_gyro_only", "first") == start);
+        const double gyro = change("yaw_gyro_only"), ekf = change("yaw_ekf"),
+                     filter = change("yaw_filter");
+        MESSAGE("heading from " << start << " deg: gyro alone " << gyro << ", EKF " << ekf
+                                << ", complementary " << filter);
+        // The recording does not come back to its first heading: the gyro alone says -13.5
+        // deg, the filters with the field -11.1 (EKF) and -10.3 (complementary). Before the
+        // first attitude took its yaw the right way round, the filters with a field ended 35
+        // deg from the gyro.
+        CHECK(gyro == doctest::Approx(-13.48).epsilon(2e-3));
+        CHECK(std::abs(ekf - gyro) < 4);
+        CHECK(std::abs(filter - gyro) < 4);
+        CHECK(std::abs(ekf - filter) < 2);
+        CHECK(std::abs(ekf) > 5);
+    }
+}

@@ -221,3 +221,60 @@ columns = ["truth", "ekf", "comp", "blind"]
     CHECK(comp < 3.0);
     CHECK(ekf < blind);
 }
+
+TEST_CASE("field_alignment_fit on 24 simulated positions: the magnetometer's rotation within 3 "
+          "standard errors") {
+    // The magnetometer chip turned against the accelerometer by 4 deg about (0.8, 0.5, -0.33):
+    // its reading is R m. The fit must find R^T, whose rotation vector is minus R's.
+    const Eigen::Vector3d axis = Eigen::Vector3d(0.8, 0.5, -0.33).normalized();
+    const double angle = 4.0 * std::numbers::pi / 180;
+    const Eigen::Matrix3d r = Eigen::AngleAxisd(angle, axis).toRotationMatrix();
+    std::string matrix = "[";
+    for (int i = 0; i < 3; ++i)
+        matrix += std::string(i ? ", " : "") + "[" + std::to_string(r(i, 0)) + ", " +
+                  std::to_string(r(i, 1)) + ", " + std::to_string(r(i, 2)) + "]";
+    matrix += "]";
+    const fs::path out = temp_folder();
+    const GraphOutcome o = run_graph(R"([graph]
+connections = ["sim.accel -> fit.accel", "sim.mag -> fit.mag"]
+[blocks.sim]
+type = "imu_simulator"
+positions = 24
+seed = 5
+mag_matrix = )" + matrix + R"(
+[blocks.fit]
+type = "field_alignment_fit"
+path = "mag.toml"
+static_max_std = 0.01
+window_s = 1.0
+)",
+                                     {}, 0, false, out);
+    REQUIRE_MESSAGE((o.valid && o.error.empty()), (o.error + o.diagnostics.format()));
+    const Eigen::Vector3d truth = -axis * angle * 180 / std::numbers::pi;
+    const char* axes[] = {"x", "y", "z"};
+    for (int i = 0; i < 3; ++i) {
+        CAPTURE(i);
+        const double v = figure(o.result, "fit", std::string("rotation_") + axes[i] + "_deg");
+        const double e = figure(o.result, "fit", std::string("rotation_") + axes[i] + "_std_deg");
+        MESSAGE(std::string(axes[i])
+                << ": " << v << " +- " << e << " deg (truth " << truth(i) << ")");
+        CHECK(std::abs(v - truth(i)) < 3 * e);
+        CHECK(e < 0.05);
+    }
+    CHECK(figure(o.result, "fit", "rms_cosine_after") <
+          figure(o.result, "fit", "rms_cosine_before"));
+    // Too few orientations: the rotation is not determined, and the fit says so.
+    const GraphOutcome few = run_graph(R"([graph]
+connections = ["sim.accel -> fit.accel", "sim.mag -> fit.mag"]
+[blocks.sim]
+type = "imu_simulator"
+positions = 1
+[blocks.fit]
+type = "field_alignment_fit"
+path = "mag.toml"
+window_s = 0.1
+)",
+                                       {}, 0, false, temp_folder());
+    CHECK(few.error.find("field_alignment_fit") != std::string::npos);
+    CHECK_FALSE(fs::exists(temp_folder() / "mag.toml"));
+}
