@@ -8,8 +8,9 @@ them). Prints:
   1. the rotation that takes the calibrated magnetometer into the accelerometer's axes, fitted on
      full-sphere from the constant angle between the field and gravity at its quiet instants
      (the dip-angle constraint), and that angle;
-  2. the heading (tilt-compensated magnetometer) at the first and last sample of roll-and-tilt,
-     with and without that rotation;
+  2. the heading (tilt-compensated magnetometer; yaw from magnetic north, counter-clockwise, as
+     the attitude blocks give it) at the first and last sample of roll-and-tilt, with and without
+     that rotation;
   3. the heading change the gyroscope alone carries from the first sample to the last (offsets of
      static-10min removed, the signs of axis_signs.toml).
 Needs numpy and scipy (Debian: python3-numpy, python3-scipy).
@@ -57,10 +58,11 @@ def unit(v):
 
 
 def heading_deg(up, mag):
-    """Heading of body x from magnetic north, clockwise (ENU world from up and the field)."""
+    """Yaw of body x from magnetic north, counter-clockwise about up, as the attitude blocks
+    report it (ENU world from up and the field)."""
     east = unit(np.cross(mag, up))
     north = np.cross(unit(up), east)
-    return np.degrees(np.arctan2(east[..., 0], north[..., 0]))
+    return np.degrees(np.arctan2(-east[..., 0], north[..., 0]))
 
 
 def wrap(deg):
@@ -101,7 +103,7 @@ def main(outdir):
         attitude = attitude * Rotation.from_rotvec(0.5 * (rate[k] + rate[k + 1]) * (t[k + 1] - t[k]))
     x = attitude.apply([1.0, 0.0, 0.0])
     start = heading_deg(up[0], align.apply(mag[0]))
-    end = np.degrees(np.arctan2(x[0], x[1]))
+    end = np.degrees(np.arctan2(-x[0], x[1]))
     print(f"roll-and-tilt, gyro alone: heading {start:.1f} deg at the start, {end:.1f} at the end: "
           f"{wrap(end - start):+.1f} deg")
 
