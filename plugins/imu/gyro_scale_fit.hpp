@@ -4,16 +4,16 @@
 // 2014, with quiet instants in place of static intervals). Writes the calibration axis_correction
 // reads (M = diag(s), b = 0).
 //
-// Residuals: r_k = u_k(s) x (a_k / |a_k|) at every quiet sample k after the first, u carried from
-// the first's direction with du/dt = -(s w) x u (exact rotation of each step's mean rate).
-// Minimized by
-// Levenberg-Marquardt; the Jacobian by forward differences, all carried in the same pass over the
-// recording, which is kept in a scratch file (bounded memory; one pass per iteration). Standard
-// errors: cluster-robust (sandwich) over the quiet stretches, (J^T J)^-1 (sum_c g_c g_c^T)
-// (J^T J)^-1 with g_c = J_c^T r_c, since the residuals of one stretch share their errors; the
-// stretches are still linked by the propagation (the anchor's noise is in every residual), so
-// the errors are a lower bound: on simulated rests the scales' errors were up to 8 of them
-// (tests/imu/test_imu_truth.cpp), 0.02-0.09 % in scale.
+// Residuals: r_k = u_k(s, a) x (a_k / |a_k|) at every quiet sample k, u carried with
+// du/dt = -(s w) x u (exact rotation of each step's mean rate) from u_0(a), the first quiet
+// sample's direction turned by the two small angles a about axes across it. The anchor is fitted
+// with the scales: taken as measured, its one sample's noise would be in every residual and the
+// standard errors a lower bound (they were, up to 8 of them off on simulated rests).
+// Minimized by Levenberg-Marquardt; the Jacobian by forward differences, all carried in the same
+// pass over the recording, which is kept in a scratch file (bounded memory; one pass per
+// iteration). Standard errors: cluster-robust (sandwich) over the quiet stretches, (J^T J)^-1
+// (sum_c g_c g_c^T) (J^T J)^-1 with g_c = J_c^T r_c, since the residuals of one stretch share
+// their errors.
 #pragma once
 
 #include "axis_calibration_file.hpp"
@@ -120,34 +120,49 @@ public:
 private:
     static constexpr std::size_t record_size = 7; // dt, w (3), a (3; NaN when not quiet)
 
+    // The fit's parameters: the three scales, then the anchor's two angles (rad).
+    static constexpr int parameter_count = 5;
+    using Parameters5 = Eigen::Matrix<double, parameter_count, 1>;
+    using Matrix5 = Eigen::Matrix<double, parameter_count, parameter_count>;
+
     struct Pass {
-        Eigen::Matrix3d jtj = Eigen::Matrix3d::Zero();
+        Matrix5 jtj = Matrix5::Zero();
         // Sum over the quiet stretches c of g_c g_c^T, g_c = sum over c of J_k^T r_k: the middle
         // of the cluster-robust covariance (the residuals of one stretch share their errors).
-        Eigen::Matrix3d meat = Eigen::Matrix3d::Zero();
+        Matrix5 meat = Matrix5::Zero();
         std::uint64_t stretches = 0;
-        Eigen::Vector3d jtr = Eigen::Vector3d::Zero();
+        Parameters5 jtr = Parameters5::Zero();
         double cost = 0.0;
         std::uint64_t residuals = 0;
     };
 
-    // One pass over the recording for scales s (and s + h e_j for the Jacobian). Gravity's
-    // direction is taken at the first quiet sample and carried by the scaled gyro alone to every
-    // later quiet sample. Measured on the MPU6050 recordings this beats restarting at each quiet
-    // stretch (imu_tk's static-to-static residuals: a hand-held "quiet" sample carries linear
-    // acceleration, and one at each end of every motion biased the scales by 1-3 %) and
+    // The first quiet direction u turned by the angles (a0, a1) about two axes across it.
+    static Eigen::Vector3d anchored(const Eigen::Vector3d& u, double a0, double a1) {
+        const Eigen::Vector3d e0 = u.unitOrthogonal(), e1 = u.cross(e0);
+        const Eigen::Vector3d angle = a0 * e0 + a1 * e1;
+        const double norm = angle.norm();
+        return norm > 0 ? Eigen::Vector3d(Eigen::AngleAxisd(norm, angle / norm) * u) : u;
+    }
+
+    // One pass over the recording for parameters p (and p + h e_j for the Jacobian). Gravity's
+    // direction is anchored at the first quiet sample and carried by the scaled gyro alone to
+    // every later quiet sample. Measured on the MPU6050 recordings this beats restarting at each
+    // quiet stretch (imu_tk's static-to-static residuals: a hand-held "quiet" sample carries
+    // linear acceleration, and one at each end of every motion biased the scales by 1-3 %) and
     // anchoring at the first stretch's mean direction (which left the z scale 15 % off).
-    Pass evaluate(const Eigen::Vector3d& s, bool jacobian) {
+    Pass evaluate(const Parameters5& p, bool jacobian) {
         constexpr double h = 1e-6;
-        std::array<Eigen::Vector3d, 4> scales{s, s, s, s};
-        for (int j = 0; j < 3; ++j) scales[static_cast<std::size_t>(j) + 1](j) += h;
-        const std::size_t tracks = jacobian ? 4 : 1;
-        std::array<Eigen::Vector3d, 4> up;
+        constexpr std::size_t max_tracks = parameter_count + 1;
+        std::array<Parameters5, max_tracks> params;
+        params.fill(p);
+        for (int j = 0; j < parameter_count; ++j) params[static_cast<std::size_t>(j) + 1](j) += h;
+        const std::size_t tracks = jacobian ? max_tracks : 1;
+        std::array<Eigen::Vector3d, max_tracks> up;
         up.fill(Eigen::Vector3d::UnitZ());
         bool carrying = false;
         Eigen::Vector3d previous = Eigen::Vector3d::Zero();
         Pass pass;
-        Eigen::Vector3d stretch = Eigen::Vector3d::Zero();
+        Parameters5 stretch = Parameters5::Zero();
         bool in_stretch = false;
         auto close_stretch = [&] {
             if (!in_stretch) return;
@@ -169,16 +184,17 @@ private:
                 const Eigen::Vector3d mean = (previous + w) / 2;
                 previous = w;
                 if (!carrying) { // the first quiet sample: the anchor
-                    if (quiet) {
-                        up.fill(a.normalized());
-                        carrying = true;
+                    if (!quiet) continue;
+                    for (std::size_t j = 0; j < tracks; ++j)
+                        up[j] = anchored(a.normalized(), params[j](3), params[j](4));
+                    carrying = true;
+                } else {
+                    for (std::size_t j = 0; j < tracks; ++j) {
+                        const Eigen::Vector3d omega = params[j].head<3>().cwiseProduct(mean);
+                        const double angle = omega.norm() * r[0];
+                        if (angle > 0)
+                            up[j] = Eigen::AngleAxisd(-angle, omega.normalized()) * up[j];
                     }
-                    continue;
-                }
-                for (std::size_t j = 0; j < tracks; ++j) {
-                    const Eigen::Vector3d omega = scales[j].cwiseProduct(mean);
-                    const double angle = omega.norm() * r[0];
-                    if (angle > 0) up[j] = Eigen::AngleAxisd(-angle, omega.normalized()) * up[j];
                 }
                 if (!quiet) {
                     close_stretch();
@@ -190,8 +206,8 @@ private:
                 pass.residuals += 3;
                 in_stretch = true;
                 if (!jacobian) continue;
-                Eigen::Matrix3d j;
-                for (int c = 0; c < 3; ++c)
+                Eigen::Matrix<double, 3, parameter_count> j;
+                for (int c = 0; c < parameter_count; ++c)
                     j.col(c) = (up[static_cast<std::size_t>(c) + 1].cross(m) - base) / h;
                 pass.jtj += j.transpose() * j;
                 pass.jtr += j.transpose() * base;
@@ -202,15 +218,15 @@ private:
         return pass;
     }
 
-    // The normal equations with the fixed axes' rows and columns made identity (their step 0).
     Value fitted_axes() const {
         Value::Array names;
         for (std::size_t a = 0; a < 3; ++a)
             if (free_[a]) names.emplace_back(std::string(1, static_cast<char>('x' + a)));
         return Value(std::move(names));
     }
-    Eigen::Matrix3d restricted(const Eigen::Matrix3d& m) const {
-        Eigen::Matrix3d r = m;
+    // The normal equations with the fixed scales' rows and columns made zero (their step 0).
+    Matrix5 restricted(const Matrix5& m) const {
+        Matrix5 r = m;
         for (int i = 0; i < 3; ++i)
             if (!free_[static_cast<std::size_t>(i)]) {
                 r.row(i).setZero();
@@ -233,28 +249,29 @@ private:
 };
 
 inline void GyroScaleFit::finish(FinishContext& ctx) {
-    if (quiet_count_ < 10 || evaluate(Eigen::Vector3d::Ones(), false).stretches < 3)
+    Parameters5 p;
+    p << 1, 1, 1, 0, 0;
+    if (quiet_count_ < 10 || evaluate(p, false).stretches < 3)
         throw DataError(
             "gyro_scale_fit found " + std::to_string(quiet_count_) +
             " quiet instants and fewer than three quiet stretches after the first; it needs "
             "pauses between turns about every axis "
             "(or raise quiet_accel, quiet_rate)");
-    Eigen::Vector3d s = Eigen::Vector3d::Ones();
-    Pass pass = evaluate(s, true);
+    Pass pass = evaluate(p, true);
     const double cost_before = pass.cost;
     double lambda = 1e-3;
     int iterations = 0;
     for (; iterations < 50; ++iterations) {
-        Eigen::Matrix3d damped = restricted(pass.jtj);
+        Matrix5 damped = restricted(pass.jtj);
         damped.diagonal() += lambda * pass.jtj.diagonal().cwiseMax(1e-12);
-        Eigen::Vector3d step = damped.ldlt().solve(-pass.jtr);
+        Parameters5 step = damped.ldlt().solve(-pass.jtr);
         for (int i = 0; i < 3; ++i)
             if (!free_[static_cast<std::size_t>(i)]) step(i) = 0;
-        const Pass trial = evaluate(s + step, false);
+        const Pass trial = evaluate(p + step, false);
         if (std::isfinite(trial.cost) && trial.cost < pass.cost) {
-            s += step;
+            p += step;
             const bool small = step.norm() < 1e-9;
-            pass = evaluate(s, true);
+            pass = evaluate(p, true);
             lambda = std::max(lambda / 10, 1e-12);
             if (small) break;
         } else {
@@ -265,13 +282,14 @@ inline void GyroScaleFit::finish(FinishContext& ctx) {
     const double n = static_cast<double>(pass.residuals);
     // Cluster-robust (sandwich) covariance over the quiet stretches, with the small-sample
     // factor G / (G - 1).
-    Eigen::Matrix3d bread = restricted(pass.jtj);
+    Matrix5 bread = restricted(pass.jtj);
     for (int i = 0; i < 3; ++i)
         if (!free_[static_cast<std::size_t>(i)]) bread(i, i) = 1;
     bread = restricted(bread.inverse()); // a fixed scale has no error
     const double g = static_cast<double>(pass.stretches);
-    const Eigen::Matrix3d cov = bread * pass.meat * bread * (g > 1 ? g / (g - 1) : 1.0);
-    const Eigen::Vector3d std_error = cov.diagonal().cwiseSqrt();
+    const Matrix5 cov = bread * pass.meat * bread * (g > 1 ? g / (g - 1) : 1.0);
+    const Eigen::Vector3d std_error = cov.diagonal().head<3>().cwiseSqrt();
+    const Eigen::Vector3d s = p.head<3>();
     const double rms_before = std::sqrt(cost_before / (n / 3)) * 180 / std::numbers::pi;
     const double rms_after = std::sqrt(pass.cost / (n / 3)) * 180 / std::numbers::pi;
 

@@ -27,8 +27,8 @@ after=$(grep -oP '^after\.std = \K\S+' "$work/run.log"); am=$(grep -oP '^after\.
 awk -v b="$before" -v bm="$bm" -v a="$after" -v am="$am" \
   'BEGIN { exit !(b / bm > 0.13 && a / am < 0.01) }' || fail "norm spread $before/$bm -> $after/$am"
 grep -q "^angle\[z\].final_value = 706\.2" "$work/run.log" || fail "integrated turn"
-grep -q "^angle\[x\].final_value = 721\.2" "$work/out/turn-x-forward.log" || fail "calibrated x turn"
-grep -q "^angle\[y\].final_value = -722\.9" "$work/out/turn-y-left.log" || fail "calibrated y turn"
+grep -q "^angle\[x\].final_value = 715\.8" "$work/out/turn-x-forward.log" || fail "calibrated x turn"
+grep -q "^angle\[y\].final_value = -720\.7" "$work/out/turn-y-left.log" || fail "calibrated y turn"
 for r in static-x-forward-z-up static-x-up-z-forward static-y-down-z-forward static-10min; do
   am=$(grep -oP '^after\.mean = \K\S+' "$work/out/accelerometer_check-$r.log")
   awk -v a="$am" 'BEGIN { exit !(a > 0.995 && a < 1.005) }' || fail "|a| at rest on $r: $am"

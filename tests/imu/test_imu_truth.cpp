@@ -161,10 +161,11 @@ quiet_rate = 1.0
         const double s = figure(o.result, "fit", std::string("scale_") + axes[i]);
         const double e = figure(o.result, "fit", std::string("scale_") + axes[i] + "_std");
         MESSAGE(std::string(axes[i]) << ": " << s << " +- " << e << " (truth " << truth[i] << ")");
-        // Within 0.1 % (measured: 0.02-0.09 %); the reported standard errors are a lower bound
-        // (the anchor's noise is shared by every residual): the errors reach 8 of them.
+        // Within 0.1 % (measured: 0.008-0.011 %) and within 3 standard errors (measured: 0.6
+        // to 2.5). Before the anchor was fitted with the scales, its one sample's noise was in
+        // every residual: the errors were up to 0.09 % and 8 standard errors.
         CHECK(std::abs(s - truth[i]) < 1e-3 * truth[i]);
-        CHECK(std::abs(s - truth[i]) < 10 * e);
+        CHECK(std::abs(s - truth[i]) < 3 * e);
     }
 }
 
