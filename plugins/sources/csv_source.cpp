@@ -286,6 +286,7 @@ void CsvSource::open() {
 
 bool CsvSource::open_next_file() {
     if (file_ + 1 >= paths_.size()) return false;
+    skipped_in_earlier_files_ += reader_->skipped_rows();
     ++file_;
     open();
     return true;
@@ -427,8 +428,9 @@ void CsvSource::finish(FinishContext& ctx) {
             for (std::string& line : faults_->report_lines()) ctx.print(std::move(line));
         }
     }
-    if (reader_ && reader_->skipped_rows() > 0)
-        ctx.report("skipped_rows", static_cast<double>(reader_->skipped_rows()));
+    const std::uint64_t skipped =
+        skipped_in_earlier_files_ + (reader_ ? reader_->skipped_rows() : 0);
+    if (skipped > 0) ctx.report("skipped_rows", static_cast<double>(skipped));
 }
 
 } // namespace sensorflow::sources

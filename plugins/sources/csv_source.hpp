@@ -35,6 +35,7 @@ private:
     std::vector<std::filesystem::path> paths_;
     std::size_t file_ = 0;      // of paths_, the one being read
     bool seam_pending_ = false; // without a time column: the seam's missing sample is still due
+    std::uint64_t skipped_in_earlier_files_ = 0; // rows skipped (missing = skip_row) before file_
     CsvFormat format_;
     std::vector<std::string> columns_;                            // the time column last
     std::vector<std::pair<std::size_t, std::size_t>> channel_of_; // column -> port, channel

@@ -259,6 +259,14 @@ TEST_CASE("csv_source paths: several files are one recording, a missing sample a
     CHECK(figure(plain.result, "st", "mean") == doctest::Approx(21.0 / 6));
     CHECK(figure(plain.result, "st", "first") == 1);
     CHECK(figure(plain.result, "st", "last") == 6);
+    // Rows skipped for a missing value are counted over all the files.
+    write_file(dir / "a.csv", "t,b\n0,\n10,2\n");
+    write_file(dir / "b.csv", "t,b\n0,4\n10,\n20,5\n");
+    const auto skipping = run_graph(reading_files(csv_graph, "[\"a.csv\", \"b.csv\"]"),
+                                    {"src.missing=skip_row"}, 2, false, dir);
+    REQUIRE_MESSAGE(skipping.error.empty(), skipping.error);
+    CHECK(figure(skipping.result, "src", "skipped_rows") == 2);
+    CHECK(figure(skipping.result, "st", "count") == 3);
 
     // A column missing from a later file stops the run before it starts, naming that file.
     write_file(dir / "c.csv", "t,x\n500,6\n");
