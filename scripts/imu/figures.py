@@ -9,6 +9,10 @@ Reads what the graphs wrote into one output folder and writes PNG figures beside
   magnetometer.png  the magnetometer's point cloud on full-sphere before and after the
                     calibration (two projections) and its norm over time (mag_corrected.csv of
                     magnetometer_check.toml, the raw data from data/mpu6050/)
+  accelerometer.png |a| at rest in the four static recordings before and after the calibration
+                    (accel_norm-RECORDING.csv of accelerometer_check.toml)
+  heading.png       the yaw through roll-and-tilt-45-90 of the gyro alone and of both filters
+                    with the magnetometer fused (heading.csv of heading.toml)
 
 and prints the range of every plotted series, so that a run can be checked without looking at
 the pictures. matplotlib (Debian's python3-matplotlib, Agg backend) and numpy, as
@@ -101,13 +105,76 @@ def magnetometer(out):
     fig.savefig(os.path.join(out, "magnetometer.png"), dpi=110)
 
 
+STATIC = ["static-x-forward-z-up", "static-x-up-z-forward", "static-y-down-z-forward",
+          "static-10min"]
+
+
+def second_means(t, v):
+    """Means over whole seconds (the raw samples' noise, 0.005 g, would hide the offsets)."""
+    k = np.floor(t).astype(int)
+    ok = np.isfinite(v)
+    counts = np.bincount(k[ok])
+    sums = np.bincount(k[ok], weights=v[ok])
+    seconds = np.flatnonzero(counts)
+    return seconds + 0.5, sums[seconds] / counts[seconds]
+
+
+def accelerometer(out):
+    fig, a = plt.subplots(figsize=(10, 4.5))
+    a.axhspan(0.995, 1.005, color="0.9", label="1 g +- 0.5 %")
+    for i, name in enumerate(STATIC):
+        d = read(os.path.join(out, f"accel_norm-{name}.csv"))
+        t = d["time_s"] - d["time_s"][0]
+        a.plot(*second_means(t, d["raw"]), "--", lw=0.9, color=f"C{i}", alpha=0.6)
+        a.plot(*second_means(t, d["calibrated"]), lw=1.2, color=f"C{i}",
+               label=f"{name}: {np.nanmean(d['raw']):.4f} -> {np.nanmean(d['calibrated']):.4f} g")
+        report(f"{name} raw |a|", d["raw"])
+        report(f"{name} calibrated |a|", d["calibrated"])
+    a.set_xlim(0, 140)
+    a.set_xlabel("time (s; static-10min goes on to 655 s)")
+    a.set_ylabel("|a|, 1 s means (g)")
+    a.legend(fontsize=8, loc="center right",
+             title="dashed: raw; solid: calibrated (fitted on five other recordings)",
+             title_fontsize=8)
+    a.grid(alpha=0.3)
+    fig.suptitle("MPU6050 accelerometer at rest: |a| before and after calibration")
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "accelerometer.png"), dpi=110)
+
+
+def heading(out):
+    d = read(os.path.join(out, "heading.csv"))
+    t = d["time_s"] - d["time_s"][0]
+    fig, a = plt.subplots(figsize=(10, 4.2))
+    for name, label in (("gyro_only", "gyro alone"), ("filter", "complementary + field"),
+                        ("ekf", "EKF + field")):
+        # Yaw is undefined at pitch +-90 deg: shown only where |pitch| < 60 deg.
+        level = np.abs(d[f"{name}_pitch"]) < 60
+        yaw = np.full(t.size, np.nan)
+        yaw[level] = np.degrees(np.unwrap(np.radians(d[f"{name}_yaw"][level])))
+        change = yaw[level][-1] - yaw[level][0]
+        a.plot(t, yaw, lw=0.8, label=f"{label}: ends {change:+.1f} deg from its start")
+        report(f"{name} yaw", yaw)
+    a.set_xlabel("time (s)")
+    a.set_ylabel("yaw from magnetic north (deg)")
+    a.set_title("where |pitch| < 60 deg (yaw is undefined at +-90)", fontsize=9)
+    a.legend(fontsize=8)
+    a.grid(alpha=0.3)
+    fig.suptitle("MPU6050 roll-and-tilt-45-90: heading with the magnetometer fused")
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "heading.png"), dpi=110)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("outdir")
     args = parser.parse_args()
     attitude(args.outdir)
     magnetometer(args.outdir)
-    print("wrote", os.path.join(args.outdir, "attitude.png"), "and magnetometer.png")
+    accelerometer(args.outdir)
+    heading(args.outdir)
+    print("wrote", os.path.join(args.outdir, "attitude.png"),
+          "magnetometer.png, accelerometer.png and heading.png")
 
 
 if __name__ == "__main__":

@@ -37,7 +37,8 @@ for r in static-x-forward-z-up static-x-up-z-forward static-y-down-z-forward sta
   echo "== accelerometer_check.toml on $r"
   "$sf" run "$graphs/accelerometer_check.toml" --out "$out" \
     --set "correct.calibration=$out/accel_calibration.toml" \
-    --set "src.path=$repo/data/mpu6050/$r.csv" >"$out/accelerometer_check-$r.log" 2>&1
+    --set "src.path=$repo/data/mpu6050/$r.csv" --set "out.path=accel_norm-$r.csv" \
+    >"$out/accelerometer_check-$r.log" 2>&1
   grep -E "^(before|after)\.mean" "$out/accelerometer_check-$r.log" | sed "s/^/$r: |a| /" || true
 done
 run magnetometer_fit

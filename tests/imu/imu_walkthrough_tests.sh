@@ -38,7 +38,7 @@ grep -q "^yaw_gyro_only.last = 2\.2" "$work/run.log" || fail "heading of the gyr
 for f in attitude.csv heading.csv mag_corrected.csv; do [[ -s $work/out/$f ]] || fail "$f missing"; done
 
 if "$python" -c "import matplotlib, numpy" 2>/dev/null; then
-  for f in attitude.png magnetometer.png; do
+  for f in attitude.png magnetometer.png accelerometer.png heading.png; do
     [[ $(head -c 8 "$work/out/$f" | od -An -tx1 | tr -d ' \n') == 89504e470d0a1a0a ]] || fail "$f is not a PNG"
   done
   grep -q "^calibrated |m|: 0\.52" "$work/run.log" || fail "figure data range of |m|"
