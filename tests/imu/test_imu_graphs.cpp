@@ -182,6 +182,30 @@ TEST_CASE("gyro_scale_fit.toml on roll and tilt, checked on the four two-turn re
         CHECK(angle == doctest::Approx(expected).epsilon(1e-4));
         if (recording != "z") CHECK(std::abs(std::abs(angle) / 720 - 1) < 0.015);
     }
+
+    // model = "full" (misalignment too, rows x and y): the misfit drops to 1.64 deg, the x turns
+    // come out 1.0-1.3 % short and y 0.1 %; the walk-through keeps the scales.
+    const fs::path full = temp_folder();
+    const auto full_fit =
+        run_ok("gyro_scale_fit.toml", full, {accel_calibration, "fit.model=full"});
+    CHECK(figure(full_fit.result, "fit", "rms_angle_after_deg") <
+          figure(fit.result, "fit", "rms_angle_after_deg"));
+    CHECK(figure(full_fit.result, "fit", "matrix_xz") == doctest::Approx(0.03383).epsilon(1e-3));
+    CHECK(figure(full_fit.result, "fit", "matrix_xz_std") > 0.001);
+    const std::vector<std::tuple<std::string, std::string, double>> full_turns = {
+        {"x-forward", "angle[x]", 711.00},
+        {"x-up", "angle[x]", 712.65},
+        {"y-left", "angle[y]", -719.32}};
+    for (const auto& [recording, channel, expected] : full_turns) {
+        CAPTURE(recording);
+        const auto turn =
+            run_ok("turn.toml", temp_folder(),
+                   {"scale.calibration=" + (full / "gyro_scale.toml").string(),
+                    "src.path=" + (data / ("rotate-2x360-ccw-" + recording + ".csv")).string()});
+        const double angle = figure(turn.result, channel, "final_value");
+        CHECK(angle == doctest::Approx(expected).epsilon(1e-4));
+        CHECK(std::abs(std::abs(angle) / 720 - 1) < 0.015);
+    }
 }
 
 TEST_CASE(

@@ -279,3 +279,44 @@ window_s = 0.1
     CHECK(few.error.find("field_alignment_fit") != std::string::npos);
     CHECK_FALSE(fs::exists(temp_folder() / "mag.toml"));
 }
+
+TEST_CASE("gyro_scale_fit model = full on 24 simulated positions: scale and misalignment within 3 "
+          "standard errors") {
+    Eigen::Matrix3d a_g;
+    a_g << 1.03, 0.012, -0.02, 0.015, 0.97, 0.01, -0.01, 0.018, 1.015;
+    std::string matrix = "[";
+    for (int i = 0; i < 3; ++i)
+        matrix += std::string(i ? ", " : "") + "[" + std::to_string(a_g(i, 0)) + ", " +
+                  std::to_string(a_g(i, 1)) + ", " + std::to_string(a_g(i, 2)) + "]";
+    matrix += "]";
+    const fs::path out = temp_folder();
+    const GraphOutcome o = run_graph(R"([graph]
+connections = ["sim.gyro -> fit.gyro", "sim.accel -> fit.accel"]
+[blocks.sim]
+type = "imu_simulator"
+positions = 24
+seed = 7
+gyro_matrix = )" + matrix + R"(
+[blocks.fit]
+type = "gyro_scale_fit"
+model = "full"
+path = "gyro.toml"
+quiet_rate = 1.0
+)",
+                                     {}, 0, false, out);
+    REQUIRE_MESSAGE((o.valid && o.error.empty()), (o.error + o.diagnostics.format()));
+    const Eigen::Matrix3d truth = a_g.inverse(); // what the correction must apply
+    const std::string axes = "xyz";
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) {
+            const std::string name = r == c ? std::string("scale_") + axes[r]
+                                            : std::string("matrix_") + axes[r] + axes[c];
+            CAPTURE(name);
+            const double v = figure(o.result, "fit", name);
+            const double e = figure(o.result, "fit", name + "_std");
+            MESSAGE(name << ": " << v << " +- " << e << " (truth " << truth(r, c) << ")");
+            CHECK(std::abs(v - truth(r, c)) < 3 * e);
+            CHECK(e < 1e-3);
+        }
+    CHECK(file_text(out / "gyro.toml").find("model = \"full\"") != std::string::npos);
+}
