@@ -27,6 +27,13 @@ double angle_between(const std::vector<double>& r, std::size_t a, std::size_t b)
     return 2 * std::acos(std::min(1.0, std::abs(dot))) * 180 / std::numbers::pi;
 }
 
+// A 3 x 3 matrix as a TOML value, every digit kept.
+std::string toml_matrix(const Eigen::Matrix3d& m) {
+    Value::Array rows;
+    for (int i = 0; i < 3; ++i) rows.emplace_back(Value::Array{m(i, 0), m(i, 1), m(i, 2)});
+    return Value(std::move(rows)).to_toml();
+}
+
 } // namespace
 
 TEST_CASE("sphere_fit on 24 simulated positions: every parameter within 3 standard errors") {
@@ -230,11 +237,7 @@ TEST_CASE("field_alignment_fit on 24 simulated positions: the magnetometer's rot
     const Eigen::Vector3d axis = Eigen::Vector3d(0.8, 0.5, -0.33).normalized();
     const double angle = 4.0 * std::numbers::pi / 180;
     const Eigen::Matrix3d r = Eigen::AngleAxisd(angle, axis).toRotationMatrix();
-    std::string matrix = "[";
-    for (int i = 0; i < 3; ++i)
-        matrix += std::string(i ? ", " : "") + "[" + std::to_string(r(i, 0)) + ", " +
-                  std::to_string(r(i, 1)) + ", " + std::to_string(r(i, 2)) + "]";
-    matrix += "]";
+    const std::string matrix = toml_matrix(r);
     const fs::path out = temp_folder();
     const GraphOutcome o = run_graph(R"([graph]
 connections = ["sim.accel -> fit.accel", "sim.mag -> fit.mag"]
@@ -284,11 +287,7 @@ TEST_CASE("gyro_scale_fit model = full on 24 simulated positions: scale and misa
           "standard errors") {
     Eigen::Matrix3d a_g;
     a_g << 1.03, 0.012, -0.02, 0.015, 0.97, 0.01, -0.01, 0.018, 1.015;
-    std::string matrix = "[";
-    for (int i = 0; i < 3; ++i)
-        matrix += std::string(i ? ", " : "") + "[" + std::to_string(a_g(i, 0)) + ", " +
-                  std::to_string(a_g(i, 1)) + ", " + std::to_string(a_g(i, 2)) + "]";
-    matrix += "]";
+    const std::string matrix = toml_matrix(a_g);
     const fs::path out = temp_folder();
     const GraphOutcome o = run_graph(R"([graph]
 connections = ["sim.gyro -> fit.gyro", "sim.accel -> fit.accel"]
