@@ -86,10 +86,7 @@ rt::GraphRequest request_from(const CommonOptions& o, bool dry_run) {
 // So do the runtime's notes (a branch spilled to disk).
 void print_missing_data(const rt::RunResult& result) {
     for (const std::string& note : result.notes) std::cerr << "note: " << note << "\n";
-    if (result.missing.empty()) return;
-    std::cerr << "missing data met by " << result.missing.size() << " block input(s):\n";
-    for (const rt::MissingDataReport& r : result.missing)
-        for (const std::string& line : r.lines()) std::cerr << "  " << line << "\n";
+    for (const std::string& line : rt::missing_data_text(result.missing)) std::cerr << line << "\n";
 }
 
 void print_reports(const rt::RunResult& result, std::ostream& out) {

@@ -179,4 +179,76 @@ std::vector<std::string> MissingDataReport::lines() const {
     return out;
 }
 
+namespace {
+
+// "name[c]" -> {"name", "c"}; a name without a channel -> {name, ""}.
+std::pair<std::string, std::string> split_channel(const std::string& name) {
+    const std::size_t open = name.rfind('[');
+    if (name.empty() || name.back() != ']' || open == std::string::npos) return {name, ""};
+    return {name.substr(0, open), name.substr(open + 1, name.size() - open - 2)};
+}
+
+bool same_point(const StreamPoint& a, const StreamPoint& b) {
+    return a.index == b.index && a.time_s == b.time_s;
+}
+
+// The same missing samples and policy, in inputs whose names differ at most by their channel.
+// A stream's time gaps come with its first channel's report only (the executor tells them once),
+// so a later channel without them still belongs with it.
+bool same_but_channel(const MissingDataReport& a, const MissingDataReport& b) {
+    const bool gaps_alike =
+        std::equal(a.listed.begin(), a.listed.end(), b.listed.begin(), b.listed.end(),
+                   [](const Gap& x, const Gap& y) {
+                       return same_point(x.start, y.start) && x.samples == y.samples;
+                   });
+    const bool times_alike =
+        b.time_gaps == 0 ||
+        (a.time_gaps == b.time_gaps && a.longest_time_gap_s == b.longest_time_gap_s &&
+         same_point(a.longest_time_gap_at, b.longest_time_gap_at));
+    return split_channel(a.block).first == split_channel(b.block).first &&
+           split_channel(a.port).first == split_channel(b.port).first &&
+           split_channel(a.stream).first == split_channel(b.stream).first && a.type == b.type &&
+           a.policy == b.policy && a.missing == b.missing && a.gaps == b.gaps &&
+           a.longest == b.longest && same_point(a.first, b.first) &&
+           same_point(a.longest_at, b.longest_at) && times_alike && gaps_alike;
+}
+
+// "name[x]" with the group's channels: "name[x,y,z]".
+std::string with_channels(const std::string& name, const std::string& channels) {
+    const auto [base, channel] = split_channel(name);
+    return channel.empty() ? name : base + "[" + channels + "]";
+}
+
+} // namespace
+
+std::vector<std::string> missing_data_text(const std::vector<MissingDataReport>& reports) {
+    std::vector<std::string> body;
+    std::size_t inputs = 0;
+    for (std::size_t first = 0; first < reports.size();) {
+        std::size_t end = first + 1;
+        std::string channels = split_channel(reports[first].port).second;
+        if (channels.empty()) channels = split_channel(reports[first].block).second;
+        while (end < reports.size() && !channels.empty() &&
+               same_but_channel(reports[first], reports[end])) {
+            const std::string& c = split_channel(reports[end].port).second;
+            channels += "," + (c.empty() ? split_channel(reports[end].block).second : c);
+            ++end;
+        }
+        MissingDataReport merged = reports[first];
+        if (end > first + 1) {
+            merged.block = with_channels(merged.block, channels);
+            merged.port = with_channels(merged.port, channels);
+            merged.stream = with_channels(merged.stream, channels);
+        }
+        for (std::string& line : merged.lines()) body.push_back("  " + std::move(line));
+        ++inputs;
+        first = end;
+    }
+    std::vector<std::string> text;
+    if (inputs == 0) return text;
+    text.push_back("missing data met by " + std::to_string(inputs) + " block input(s):");
+    text.insert(text.end(), body.begin(), body.end());
+    return text;
+}
+
 } // namespace sensorflow::runtime

@@ -104,4 +104,9 @@ struct MissingDataReport {
     std::vector<std::string> lines() const;
 };
 
+/// The report's text for a run: a heading, then each report's lines. The channels of one
+/// multichannel input (or of one block applied per channel) that met the same missing samples
+/// are told once, as `in[x,y,z]`; their figures stay per channel.
+std::vector<std::string> missing_data_text(const std::vector<MissingDataReport>& reports);
+
 } // namespace sensorflow::runtime

@@ -213,3 +213,48 @@ type = "null"
           std::string::npos);
     CHECK(text.str().find("on_missing = \"bridge\"   (default)") != std::string::npos);
 }
+
+TEST_CASE("the channels of one input that met the same missing samples are told once") {
+    runtime::MissingDataReport x;
+    x.block = "fit";
+    x.type = "sphere_fit";
+    x.port = "in[x]";
+    x.stream = "src.accel[x]";
+    x.policy = "skip";
+    x.policy_text = "left out";
+    x.missing = 4;
+    x.gaps = 4;
+    x.longest = 1;
+    x.first = {10, 0.1};
+    x.longest_at = {10, 0.1};
+    x.listed = {{{10, 0.1}, 1}, {{20, 0.2}, 1}, {{30, 0.3}, 1}, {{40, 0.4}, 1}};
+    x.time_gaps = 7; // a stream's time gaps come with its first channel only
+    x.longest_time_gap_s = 0.25;
+    runtime::MissingDataReport y = x, z = x;
+    y.port = "in[y]";
+    y.stream = "src.accel[y]";
+    y.time_gaps = 0;
+    z.port = "in[z]";
+    z.stream = "src.accel[z]";
+    z.time_gaps = 0;
+    auto text = [](const std::vector<runtime::MissingDataReport>& r) {
+        std::string all;
+        for (const std::string& line : runtime::missing_data_text(r)) all += line + "\n";
+        return all;
+    };
+    const std::string merged = text({x, y, z});
+    CHECK(merged.find("missing data met by 1 block input(s):") == 0);
+    CHECK(merged.find("fit (sphere_fit) input 'in[x,y,z]' from src.accel[x,y,z]: 4 samples") !=
+          std::string::npos);
+    CHECK(merged.find("7 time gaps") != std::string::npos);
+    // A channel that met other samples is told apart, as is each block applied per channel.
+    z.listed[3].start = {41, 0.41};
+    CHECK(text({x, y, z}).find("missing data met by 2 block input(s)") == 0);
+    runtime::MissingDataReport lp_x = x, lp_y = y;
+    lp_x.block = "lp[x]";
+    lp_x.port = lp_y.port = "in";
+    lp_y.block = "lp[y]";
+    CHECK(text({lp_x, lp_y}).find("lp[x,y] (sphere_fit) input 'in' from src.accel[x,y]") !=
+          std::string::npos);
+    CHECK(text({}).empty());
+}
