@@ -50,6 +50,8 @@ run heading --set "accel_calibration.calibration=$out/accel_calibration.toml" \
   --set "mag_body.calibration=$out/mag_alignment.toml"
 run turn_z
 run gyro_scale_fit --set "accel_calibration.calibration=$out/accel_calibration.toml"
+run imu_chain --set "accel_calibration.calibration=$out/accel_calibration.toml" \
+  --set "gyro_scale.calibration=$out/gyro_scale.toml"
 for r in z x-forward x-up y-left; do
   echo "== turn.toml on rotate-2x360-ccw-$r"
   "$sf" run "$graphs/turn.toml" --out "$out" --set "scale.calibration=$out/gyro_scale.toml" \

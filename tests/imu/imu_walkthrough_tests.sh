@@ -35,7 +35,7 @@ for r in static-x-forward-z-up static-x-up-z-forward static-y-down-z-forward sta
 done
 grep -q "field_alignment_fit: 98 static windows; the magnetometer turned by 5\.9" "$work/run.log" || fail "magnetometer alignment"
 grep -q "^yaw_gyro_only.last = 2\.2" "$work/run.log" || fail "heading of the gyro alone"
-for f in attitude.csv heading.csv mag_corrected.csv; do [[ -s $work/out/$f ]] || fail "$f missing"; done
+for f in attitude.csv heading.csv imu_chain.csv mag_corrected.csv; do [[ -s $work/out/$f ]] || fail "$f missing"; done
 
 if "$python" -c "import matplotlib, numpy" 2>/dev/null; then
   for f in attitude.png magnetometer.png accelerometer.png heading.png; do

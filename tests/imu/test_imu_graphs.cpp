@@ -295,3 +295,64 @@ TEST_CASE("magnetometer_alignment.toml and heading.toml: the field in the accele
         CHECK(std::abs(ekf) > 5);
     }
 }
+
+TEST_CASE("imu_chain.toml: one graph from the log to the attitude (resample, low-pass, calibrate, "
+          "EKF)") {
+    const fs::path out = temp_folder();
+    run_ok("accelerometer_fit.toml", out);
+    const std::string accel_calibration =
+        "accel_calibration.calibration=" + (out / "accel_calibration.toml").string();
+    run_ok("gyro_scale_fit.toml", out, {accel_calibration});
+    const std::vector<std::string> calibrations = {
+        accel_calibration, "gyro_scale.calibration=" + (out / "gyro_scale.toml").string()};
+    std::string reference;
+    for (std::size_t chunk : {4096u, 7u}) {
+        CAPTURE(chunk);
+        const fs::path run = temp_folder();
+        run_ok("imu_chain.toml", run, calibrations, chunk);
+        const std::string text = file_text(run / "imu_chain.csv");
+        if (!reference.empty()) {
+            CHECK(text == reference);
+            continue;
+        }
+        reference = text;
+        // time, ekf roll pitch yaw, ekf_std x y z, accel x y z, rate x y z (200 Hz)
+        const auto rows = read_csv_numbers(run / "imu_chain.csv");
+        CHECK(rows.size() == 7339);
+        const double rest = std::hypot(rows[0][7], rows[0][8], rows[0][9]);
+        CHECK(std::abs(rest - 1) < 0.005); // the low-pass starts in its steady state
+        constexpr double rad = std::numbers::pi / 180.0;
+        double sum = 0;
+        std::size_t quiet = 0;
+        for (const auto& r : rows) {
+            const double a = std::hypot(r[7], r[8], r[9]), w = std::hypot(r[10], r[11], r[12]);
+            if (std::abs(a / rest - 1) >= 0.02 || w >= 20) continue;
+            const double roll = r[1] * rad, pitch = r[2] * rad;
+            const double c = (-std::sin(pitch) * r[7] + std::sin(roll) * std::cos(pitch) * r[8] +
+                              std::cos(roll) * std::cos(pitch) * r[9]) /
+                             a;
+            sum += std::pow(std::acos(std::clamp(c, -1.0, 1.0)) / rad, 2);
+            ++quiet;
+        }
+        const double rms = std::sqrt(sum / static_cast<double>(quiet));
+        MESSAGE(quiet << " quiet instants on the 200 Hz grid: EKF " << rms << " deg RMS");
+        CHECK(quiet > 1700);
+        CHECK(rms < 1.3); // 1.23 deg against the low-passed, calibrated accelerometer
+    }
+    // A wrong channel count, and a wrong unit, stop the graph before it runs, where they are.
+    std::vector<std::string> two_axes = calibrations;
+    two_axes.push_back("src.streams={gyro = [\"gyro_x_dps\", \"gyro_y_dps\"], accel = "
+                       "[\"accel_x_g\", \"accel_y_g\", \"accel_z_g\"]}");
+    const auto wrong_count = run_graph_file(imu_graphs / "imu_chain.toml", temp_folder(), two_axes);
+    CHECK_FALSE(wrong_count.valid);
+    CHECK(wrong_count.diagnostics.format().find(
+              "imu_chain.toml:13:45: error: 'unbias.in' takes 3 channels, but") !=
+          std::string::npos);
+    std::vector<std::string> in_g = calibrations;
+    in_g.push_back("src.stream_units={gyro = \"g\", accel = \"g\"}");
+    const auto wrong_unit = run_graph_file(imu_graphs / "imu_chain.toml", temp_folder(), in_g);
+    CHECK_FALSE(wrong_unit.valid);
+    CHECK(wrong_unit.diagnostics.format().find(
+              "the calibration is for a signal in deg/s but the input is in g") !=
+          std::string::npos);
+}
