@@ -1,5 +1,6 @@
 #include "runtime/executor.hpp"
 
+#include "runtime/channel_suffix.hpp"
 #include "runtime/context_access.hpp"
 #include "runtime/elementwise_fusion.hpp"
 #include "runtime/missing_data.hpp"
@@ -749,11 +750,6 @@ private:
     // Every block input that met missing samples or time gaps: a line for the user and figures
     // for summaries, on the block's own report.
     // "gyro[x]" -> "gyro": a channel's port or block, as the graph file names it.
-    static std::string without_channel(const std::string& name) {
-        const auto bracket = name.rfind('[');
-        return bracket == std::string::npos || name.back() != ']' ? name : name.substr(0, bracket);
-    }
-
     void report_missing_data() {
         for (PortBuffer& buf : buffers_) buf.gaps.finish();
         // The channels of one stream share its timestamps: their time gaps are reported once per

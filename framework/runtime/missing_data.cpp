@@ -1,5 +1,7 @@
 #include "runtime/missing_data.hpp"
 
+#include "runtime/channel_suffix.hpp"
+
 #include <algorithm>
 #include <cstdio>
 
@@ -180,13 +182,6 @@ std::vector<std::string> MissingDataReport::lines() const {
 }
 
 namespace {
-
-// "name[c]" -> {"name", "c"}; a name without a channel -> {name, ""}.
-std::pair<std::string, std::string> split_channel(const std::string& name) {
-    const std::size_t open = name.rfind('[');
-    if (name.empty() || name.back() != ']' || open == std::string::npos) return {name, ""};
-    return {name.substr(0, open), name.substr(open + 1, name.size() - open - 2)};
-}
 
 bool same_point(const StreamPoint& a, const StreamPoint& b) {
     return a.index == b.index && a.time_s == b.time_s;

@@ -1,5 +1,6 @@
 #include "runtime/plan.hpp"
 
+#include "runtime/channel_suffix.hpp"
 #include "runtime/context_access.hpp"
 #include "runtime/missing_data.hpp"
 #include "runtime/nearest_name.hpp"
@@ -513,7 +514,8 @@ private:
                 out_.error(feed[p]->where,
                            "'" + name + "." + block.inputs[p].name + "' takes " +
                                channel_count_text(want) + ", but '" +
-                               stream_name(upstream(feed[p]).channels[feed[p]->from_port][0]) +
+                               without_channel(
+                                   stream_name(upstream(feed[p]).channels[feed[p]->from_port][0])) +
                                "' is a stream of " + channel_count_text(have),
                            want == 1 ? "pick one channel with a 'pick' block"
                                      : "group " + channel_count_text(want) +

@@ -163,7 +163,7 @@ channels = ["x", "y"]
 type = "stats"
 )");
         REQUIRE(d.size() == 1);
-        CHECK(d.items().front().message.find("'m.x' takes one channel, but 'src.gyro[x]' is a "
+        CHECK(d.items().front().message.find("'m.x' takes one channel, but 'src.gyro' is a "
                                              "stream of 3 channels") != std::string::npos);
         CHECK(d.items().front().hint.find("pick") != std::string::npos);
     }
