@@ -67,6 +67,17 @@ AxisCalibration read_axis_calibration(const std::filesystem::path& file,
     return cal;
 }
 
+AxisCalibration read_axis_calibration_for(const Parameters& params, const std::string& key,
+                                          const std::string& input_unit) {
+    AxisCalibration c = read_axis_calibration(params.string(key), params.where(key));
+    if (!c.unit.empty() && !input_unit.empty() && input_unit != c.unit)
+        params.fail(key,
+                    "the calibration is for a signal in " + c.unit + " but the input is in " +
+                        input_unit,
+                    "convert the input with unit_convert, or use the matching calibration");
+    return c;
+}
+
 Value matrix_value(const std::array<std::array<double, 3>, 3>& m) {
     Value::Array rows;
     for (const auto& r : m) rows.emplace_back(Value::Array{r[0], r[1], r[2]});

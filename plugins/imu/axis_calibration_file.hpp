@@ -34,6 +34,11 @@ struct AxisCalibration {
 AxisCalibration read_axis_calibration(const std::filesystem::path& file,
                                       const SourceLocation& where);
 
+/// The calibration file named by parameter `key`, for an input in `input_unit`: a file stating
+/// another unit is an error at the parameter (both must be stated to be compared).
+AxisCalibration read_axis_calibration_for(const Parameters& params, const std::string& key,
+                                          const std::string& input_unit);
+
 /// A fit's record beside the calibration: keys written after it, e.g. {"bias_std", [..]}.
 using CalibrationRecord = std::vector<std::pair<std::string, Value>>;
 

@@ -29,13 +29,7 @@ public:
         if (p.has("calibration")) {
             for (const char* k : {"bias", "matrix"})
                 if (p.has(k)) p.fail(k, "is read from the calibration file; give one or the other");
-            cal_ = read_axis_calibration(p.string("calibration"), p.where("calibration"));
-            const std::string& unit = ctx.input(0).unit;
-            if (!cal_.unit.empty() && !unit.empty() && unit != cal_.unit)
-                p.fail("calibration",
-                       "the calibration is for a signal in " + cal_.unit + " but the input is in " +
-                           unit,
-                       "convert the input with unit_convert, or use the matching calibration");
+            cal_ = read_axis_calibration_for(p, "calibration", ctx.input(0).unit);
         } else {
             if (!p.has("bias") && !p.has("matrix"))
                 throw ConfigError("axis_correction needs a calibration file, or bias and matrix",

@@ -66,7 +66,7 @@ public:
     void start(StartContext& ctx) override {
         const Parameters& p = ctx.params();
         if (p.has("calibration")) {
-            field_ = read_axis_calibration(p.string("calibration"), p.where("calibration"));
+            field_ = read_axis_calibration_for(p, "calibration", ctx.input(1).unit);
         } else {
             field_.unit = ctx.input(1).unit;
         }

@@ -253,6 +253,14 @@ TEST_CASE("magnetometer_alignment.toml and heading.toml: the field in the accele
         run_ok("magnetometer_alignment.toml", out,
                {accel_calibration, "fit.calibration=" + (out / "mag_calibration.toml").string()});
     CHECK(figure(fit.result, "fit", "points") == 98);
+    // A field in another unit than its calibration's is refused where the calibration is named.
+    const auto wrong_unit = run_graph_file(
+        imu_graphs / "magnetometer_alignment.toml", temp_folder(),
+        {accel_calibration, "fit.calibration=" + (out / "mag_calibration.toml").string(),
+         "compass.stream_units={mag = \"uT\"}"});
+    CHECK(wrong_unit.diagnostics.format().find(
+              "the calibration is for a signal in gauss but the input is in uT") !=
+          std::string::npos);
     // A rotation of 6 deg, mostly about x, well outside its standard errors (0.1 deg).
     CHECK(figure(fit.result, "fit", "rotation_deg") == doctest::Approx(5.968).epsilon(1e-3));
     CHECK(figure(fit.result, "fit", "rotation_x_deg") >
